@@ -1,0 +1,42 @@
+#include "common/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "common/error.h"
+
+namespace shellsound {
+namespace fs = std::filesystem;
+
+void require_writable_output(const std::string& path) {
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir))
+    throw InputError("output " + path + ": directory " + dir.string() + " does not exist",
+                     "create it first (mkdir -p " + dir.string() + ") or choose another -o path");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError("output " + path + ": directory " + dir.string() + " is not writable",
+                     "choose an -o path in a directory you can write to");
+  if (fs::is_directory(path))
+    throw InputError("output " + path + " is a directory", "give a file name, e.g. " + path + "/out.h5");
+}
+
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  require_writable_output(path);
+  const fs::path target(path);
+  const std::string tmp =
+      (target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid())))
+          .string();
+  try {
+    write(tmp);
+    fs::rename(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace shellsound

@@ -1,0 +1,31 @@
+#pragma once
+// Shape generators. All but the icosphere go through the gmsh C++ API and mesh with the
+// Frontal-Delaunay algorithm (unstructured) by default. Sizes in metres. Each generator takes a
+// target edge length, or a target triangle count from which the edge length is derived
+// (h = sqrt(4 A / (sqrt(3) T)) for surface area A).
+#include <string>
+
+#include "meshes/tri_mesh.h"
+
+namespace shellsound {
+
+struct MeshSize {
+  double edge_length = 0;  // > 0: use it
+  int triangles = 0;       // > 0 and edge_length == 0: derive the edge length from it
+  int algorithm = 6;       // gmsh Mesh.Algorithm: 6 Frontal-Delaunay, 5 Delaunay, 1 MeshAdapt
+};
+
+TriMesh make_icosphere(double radius, int subdivisions);              // 20 * 4^s triangles
+TriMesh make_sphere(double radius, const MeshSize& size);             // closed
+TriMesh make_plate(double a, double b, const MeshSize& size);         // a (x) by b (y), z = 0
+TriMesh make_disc(double radius, const MeshSize& size);               // z = 0
+// Open top, closed bottom at z = 0, axis along z (DESIGN.md's default: 0.08, 0.2).
+TriMesh make_can(double radius, double height, const MeshSize& size);
+// A spherical-cap bowl, open at the top: rim radius a, depth d (0 < d <= a gives at most a
+// hemisphere), on the sphere of radius R = (a^2 + d^2) / (2 d); the bottom touches z = 0.
+TriMesh make_bowl(double rim_radius, double depth, const MeshSize& size);
+// A shallow spherical dome of outer radius `radius`, dome height `dome_height`, with a centre
+// hole of radius `hole_radius`.
+TriMesh make_cymbal(double radius, double dome_height, double hole_radius, const MeshSize& size);
+
+}  // namespace shellsound

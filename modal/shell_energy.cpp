@@ -1,0 +1,371 @@
+#include "modal/shell_energy.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <functional>
+#include <numeric>
+
+#include "common/error.h"
+#include "modal/dual.h"
+
+namespace shellsound {
+
+BendingModel parse_bending_model(const std::string& s) {
+  if (s == "midedge") return BendingModel::midedge;
+  if (s == "hinge") return BendingModel::hinge;
+  throw InputError("unknown bending model '" + s + "'",
+                   "use 'midedge' (convergent Kirchhoff-Love, the default) or 'hinge' (reference only)");
+}
+std::string to_string(BendingModel b) { return b == BendingModel::midedge ? "midedge" : "hinge"; }
+
+namespace {
+
+using V3 = Vec3<double>;
+V3 row3(const RowMatrixX3d& m, int i) { return {m(i, 0), m(i, 1), m(i, 2)}; }
+
+// The StVK-type quadratic form of a symmetric 2x2 tensor field given by its values s_k on the
+// triangle's edges e_0, e_1, e_2 (e_0 = -(e_1 + e_2)), relative to the rest metric ā:
+//   B = [[s_1, (s_0 - s_1 - s_2)/2], [., s_2]] in the basis (e_1, e_2),  M = ā⁻¹ B,
+//   Q = (1-ν) tr(M²) + ν (tr M)².
+template <class S>
+S edge_form_energy(const S ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
+  const S b11 = ds[1], b22 = ds[2], b12 = 0.5 * (ds[0] - ds[1] - ds[2]);
+  const S m11 = abar_inv(0, 0) * b11 + abar_inv(0, 1) * b12;
+  const S m12 = abar_inv(0, 0) * b12 + abar_inv(0, 1) * b22;
+  const S m21 = abar_inv(1, 0) * b11 + abar_inv(1, 1) * b12;
+  const S m22 = abar_inv(1, 0) * b12 + abar_inv(1, 1) * b22;
+  const S tr = m11 + m22;
+  const S tr_m2 = m11 * m11 + 2.0 * (m12 * m21) + m22 * m22;
+  return (1.0 - nu) * tr_m2 + nu * (tr * tr);
+}
+
+// Edge values of the second fundamental form from the three mid-edge directors (see header).
+template <class S>
+void second_form_edge_values(const Vec3<S> x[3], const Vec3<S> d[3], S s[3]) {
+  for (int k = 0; k < 3; ++k) {
+    const Vec3<S> e = x[(k + 2) % 3] - x[(k + 1) % 3];
+    s[k] = 2.0 * dot(e, d[(k + 1) % 3] - d[(k + 2) % 3]);
+  }
+}
+
+// Mid-edge director of edge k of triangle x (joining x_{k+1} -> x_{k+2}): the mean of this
+// face's normal and the flap face's (or this face's alone on a boundary), rotated about the
+// edge by φ. `sign` orients the rotation axis along the global edge direction so that both
+// triangles see the same director.
+template <class S>
+Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3<S>* flap, const S& phi,
+                         double sign) {
+  const Vec3<S>& a = x[(k + 1) % 3];
+  const Vec3<S>& b = x[(k + 2) % 3];
+  Vec3<S> m = n;
+  if (flap) {
+    const Vec3<S> n_flap = normalized(cross(a - b, *flap - b));
+    m = normalized(n + n_flap);
+  }
+  const Vec3<S> t = normalized(b - a) * sign;
+  return m * cos_ad(phi) + cross(t, m) * sin_ad(phi);
+}
+
+}  // namespace
+
+ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending)
+    : rest_(rest_mesh), topology_(build_edge_topology(rest_mesh)), material_(material), bending_(bending),
+      num_vertices_(rest_mesh.num_vertices()) {
+  validate_material(material, true);
+  const double E = material.youngs_modulus, h = material.thickness;
+  nu_ = material.poisson_ratio;
+  k_membrane_ = E * h / (2 * (1 - nu_ * nu_));
+  k_bending_ = E * h * h * h / (24 * (1 - nu_ * nu_));
+
+  const int T = rest_.num_triangles();
+  triangles_.resize(T);
+  for (int t = 0; t < T; ++t) {
+    RestTriangle& r = triangles_[t];
+    V3 x[3];
+    for (int i = 0; i < 3; ++i) x[i] = row3(rest_.vertices, rest_.triangles(t, i));
+    const V3 e1 = x[0] - x[2], e2 = x[1] - x[0];
+    Eigen::Matrix2d abar;
+    abar << dot(e1, e1), dot(e1, e2), dot(e1, e2), dot(e2, e2);
+    r.abar_inv = abar.inverse();
+    r.area = 0.5 * norm(cross(e1, e2));
+    for (int k = 0; k < 3; ++k) {
+      const V3 e = x[(k + 2) % 3] - x[(k + 1) % 3];
+      r.s_membrane[k] = dot(e, e);
+      const int ge = topology_.triangle_edges[t][k];
+      const EdgeTopology::Edge& edge = topology_.edges[ge];
+      r.edge[k] = ge;
+      r.edge_sign[k] = rest_.triangles(t, (k + 1) % 3) == edge.v0 ? 1.0 : -1.0;
+      r.flap[k] = -1;
+      if (edge.tri[1] >= 0) {
+        const int other = edge.tri[0] == t ? 1 : 0;
+        r.flap[k] = rest_.triangles(edge.tri[other], edge.local[other]);
+      }
+    }
+  }
+  // Rest curvature edge values, with φ = 0.
+  if (bending_ == BendingModel::midedge) {
+    for (int t = 0; t < T; ++t) {
+      RestTriangle& r = triangles_[t];
+      V3 x[3], q[3], d[3];
+      for (int i = 0; i < 3; ++i) x[i] = row3(rest_.vertices, rest_.triangles(t, i));
+      const V3 n = normalized(cross(x[1] - x[0], x[2] - x[0]));
+      for (int k = 0; k < 3; ++k) {
+        if (r.flap[k] >= 0) q[k] = row3(rest_.vertices, r.flap[k]);
+        d[k] = midedge_director<double>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, 0.0, r.edge_sign[k]);
+      }
+      second_form_edge_values<double>(x, d, r.s_bending);
+    }
+  } else {
+    for (const auto& e : topology_.edges) {
+      if (e.tri[1] < 0) continue;
+      RestHinge hg;
+      hg.v[0] = e.v0;
+      hg.v[1] = e.v1;
+      // c must lie in the triangle that traverses v0 -> v1 (so that (a, b, c) is its orientation).
+      for (int s = 0; s < 2; ++s) {
+        const int t = e.tri[s], l = e.local[s];
+        const bool forward = rest_.triangles(t, (l + 1) % 3) == e.v0;
+        hg.v[forward ? 2 : 3] = rest_.triangles(t, l);
+      }
+      const double a1 = 0.5 * norm(cross(row3(rest_.vertices, hg.v[1]) - row3(rest_.vertices, hg.v[0]),
+                                         row3(rest_.vertices, hg.v[2]) - row3(rest_.vertices, hg.v[0])));
+      const double a2 = 0.5 * norm(cross(row3(rest_.vertices, hg.v[3]) - row3(rest_.vertices, hg.v[0]),
+                                         row3(rest_.vertices, hg.v[1]) - row3(rest_.vertices, hg.v[0])));
+      const V3 ebar = row3(rest_.vertices, hg.v[1]) - row3(rest_.vertices, hg.v[0]);
+      hg.weight = 3 * dot(ebar, ebar) / (a1 + a2);
+      hg.theta = 0;
+      hinges_.push_back(hg);
+    }
+    for (size_t h = 0; h < hinges_.size(); ++h) {
+      V3 p[4];
+      for (int i = 0; i < 4; ++i) p[i] = row3(rest_.vertices, hinges_[h].v[i]);
+      const V3 n1 = cross(p[1] - p[0], p[2] - p[0]), n2 = cross(p[3] - p[0], p[1] - p[0]);
+      const V3 e = normalized(p[1] - p[0]);
+      hinges_[h].theta = std::atan2(dot(cross(n1, n2), e), dot(n1, n2));
+    }
+  }
+}
+
+int ShellEnergy::num_dofs() const {
+  return 3 * num_vertices_ + (bending_ == BendingModel::midedge ? num_edges() : 0);
+}
+int ShellEnergy::num_elements() const { return rest_.num_triangles() + int(hinges_.size()); }
+
+std::vector<int> ShellEnergy::triangle_dofs(int t) const {
+  const RestTriangle& r = triangles_[t];
+  const bool midedge = bending_ == BendingModel::midedge;
+  std::vector<int> dofs(midedge ? 21 : 9, -1);
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c) dofs[3 * i + c] = 3 * rest_.triangles(t, i) + c;
+  if (!midedge) return dofs;
+  for (int k = 0; k < 3; ++k) {
+    if (r.flap[k] >= 0)
+      for (int c = 0; c < 3; ++c) dofs[9 + 3 * k + c] = 3 * r.flap[k] + c;
+    dofs[18 + k] = 3 * num_vertices_ + r.edge[k];
+  }
+  return dofs;
+}
+
+std::vector<int> ShellEnergy::hinge_dofs(int h) const {
+  std::vector<int> dofs(12);
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 3; ++c) dofs[3 * i + c] = 3 * hinges_[h].v[i] + c;
+  return dofs;
+}
+
+std::vector<int> ShellEnergy::element_dofs(int e) const {
+  return e < rest_.num_triangles() ? triangle_dofs(e) : hinge_dofs(e - rest_.num_triangles());
+}
+
+template <class S>
+S ShellEnergy::triangle_membrane(int t, const Eigen::VectorXd&, const std::vector<S>& local) const {
+  const RestTriangle& r = triangles_[t];
+  Vec3<S> x[3];
+  for (int i = 0; i < 3; ++i) {
+    const int v = rest_.triangles(t, i);
+    x[i] = Vec3<S>(rest_.vertices(v, 0) + local[3 * i], rest_.vertices(v, 1) + local[3 * i + 1],
+                   rest_.vertices(v, 2) + local[3 * i + 2]);
+  }
+  // Green strain E = ½ ā⁻¹ (a - ā): edge values ½(|e_k|² - |ē_k|²).
+  S ds[3];
+  for (int k = 0; k < 3; ++k) {
+    const Vec3<S> e = x[(k + 2) % 3] - x[(k + 1) % 3];
+    ds[k] = 0.5 * (dot(e, e) - r.s_membrane[k]);
+  }
+  return (k_membrane_ * r.area) * edge_form_energy(ds, r.abar_inv, nu_);
+}
+
+template <class S>
+S ShellEnergy::triangle_bending(int t, const std::vector<S>& local) const {
+  const RestTriangle& r = triangles_[t];
+  auto position = [&](int v, int slot) {
+    return Vec3<S>(rest_.vertices(v, 0) + local[slot], rest_.vertices(v, 1) + local[slot + 1],
+                   rest_.vertices(v, 2) + local[slot + 2]);
+  };
+  Vec3<S> x[3], q[3], d[3];
+  for (int i = 0; i < 3; ++i) x[i] = position(rest_.triangles(t, i), 3 * i);
+  const Vec3<S> n = normalized(cross(x[1] - x[0], x[2] - x[0]));
+  for (int k = 0; k < 3; ++k) {
+    if (r.flap[k] >= 0) q[k] = position(r.flap[k], 9 + 3 * k);
+    d[k] = midedge_director<S>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, local[18 + k], r.edge_sign[k]);
+  }
+  S s[3];
+  second_form_edge_values<S>(x, d, s);
+  S ds[3];
+  for (int k = 0; k < 3; ++k) ds[k] = s[k] - r.s_bending[k];
+  return (k_bending_ * r.area) * edge_form_energy(ds, r.abar_inv, nu_);
+}
+
+template <class S>
+S ShellEnergy::hinge_bending(int h, const std::vector<S>& local) const {
+  const RestHinge& hg = hinges_[h];
+  Vec3<S> p[4];
+  for (int i = 0; i < 4; ++i)
+    p[i] = Vec3<S>(rest_.vertices(hg.v[i], 0) + local[3 * i], rest_.vertices(hg.v[i], 1) + local[3 * i + 1],
+                   rest_.vertices(hg.v[i], 2) + local[3 * i + 2]);
+  const Vec3<S> n1 = cross(p[1] - p[0], p[2] - p[0]), n2 = cross(p[3] - p[0], p[1] - p[0]);
+  const Vec3<S> e = normalized(p[1] - p[0]);
+  const S theta = atan2_ad(dot(cross(n1, n2), e), dot(n1, n2));
+  const S dtheta = theta - hg.theta;
+  return (k_bending_ * hg.weight) * (dtheta * dtheta);
+}
+
+template <class S>
+S ShellEnergy::element_energy_local(int e, const std::vector<S>& local) const {
+  const int T = rest_.num_triangles();
+  if (e >= T) return hinge_bending<S>(e - T, local);
+  static const Eigen::VectorXd unused;
+  S w = triangle_membrane<S>(e, unused, local);
+  if (bending_ == BendingModel::midedge) w = w + triangle_bending<S>(e, local);
+  return w;
+}
+
+template <class S>
+std::vector<S> ShellEnergy::gather(int, const Eigen::VectorXd& q, const std::vector<int>& dofs) const {
+  std::vector<S> local(dofs.size());
+  for (size_t i = 0; i < dofs.size(); ++i) {
+    const double value = dofs[i] >= 0 ? q[dofs[i]] : 0.0;
+    if constexpr (std::is_same_v<S, double>) local[i] = value;
+    else local[i] = S::variable(value, int(i));
+  }
+  return local;
+}
+
+namespace {
+// Runs `body` with the element's local variables as Dual types of the right fixed size.
+template <template <int> class D, class F>
+void with_local_size(size_t n, F&& body) {
+  switch (n) {
+    case 9: body(D<9>{}); break;
+    case 12: body(D<12>{}); break;
+    case 21: body(D<21>{}); break;
+    default: throw NumericalError("shell energy: unexpected element size " + std::to_string(n));
+  }
+}
+}  // namespace
+
+double ShellEnergy::element_energy(int e, const Eigen::VectorXd& q) const {
+  const auto dofs = element_dofs(e);
+  return element_energy_local<double>(e, gather<double>(e, q, dofs));
+}
+
+Eigen::VectorXd ShellEnergy::element_gradient(int e, const Eigen::VectorXd& q) const {
+  const auto dofs = element_dofs(e);
+  Eigen::VectorXd g(dofs.size());
+  with_local_size<Dual1>(dofs.size(), [&](auto tag) {
+    using D = decltype(tag);
+    const D w = element_energy_local<D>(e, gather<D>(e, q, dofs));
+    g = w.g;
+  });
+  return g;
+}
+
+double ShellEnergy::energy(const Eigen::VectorXd& q) const {
+  double w = 0;
+  for (int e = 0; e < num_elements(); ++e) w += element_energy(e, q);
+  return w;
+}
+
+double ShellEnergy::membrane_energy(const Eigen::VectorXd& q) const {
+  double w = 0;
+  for (int t = 0; t < rest_.num_triangles(); ++t) w += triangle_membrane<double>(t, q, gather<double>(t, q, triangle_dofs(t)));
+  return w;
+}
+double ShellEnergy::bending_energy(const Eigen::VectorXd& q) const { return energy(q) - membrane_energy(q); }
+
+Eigen::VectorXd ShellEnergy::gradient(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(num_dofs());
+  for (int e = 0; e < num_elements(); ++e) {
+    const auto dofs = element_dofs(e);
+    const Eigen::VectorXd ge = element_gradient(e, q);
+    for (size_t i = 0; i < dofs.size(); ++i)
+      if (dofs[i] >= 0) g[dofs[i]] += ge[i];
+  }
+  return g;
+}
+
+Eigen::SparseMatrix<double> ShellEnergy::hessian(const Eigen::VectorXd& q) const {
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (int e = 0; e < num_elements(); ++e) {
+    const auto dofs = element_dofs(e);
+    with_local_size<Dual2>(dofs.size(), [&](auto tag) {
+      using D = decltype(tag);
+      const D w = element_energy_local<D>(e, gather<D>(e, q, dofs));
+      for (size_t i = 0; i < dofs.size(); ++i)
+        for (size_t j = 0; j < dofs.size(); ++j)
+          if (dofs[i] >= 0 && dofs[j] >= 0 && w.h(i, j) != 0.0) triplets.emplace_back(dofs[i], dofs[j], w.h(i, j));
+    });
+  }
+  Eigen::SparseMatrix<double> H(num_dofs(), num_dofs());
+  H.setFromTriplets(triplets.begin(), triplets.end());
+  return H;
+}
+
+Eigen::SparseMatrix<double> ShellEnergy::rest_stiffness() const {
+  // At rest the strains vanish, so ∇²W = Jᵀ (∇²_s W) J with J the strain Jacobian: the same
+  // element energy evaluated with first-order duals on the strains... Simplest exact route:
+  // the Hessian at q = 0, symmetrized against roundoff in the strain-curvature terms.
+  Eigen::SparseMatrix<double> H = hessian(Eigen::VectorXd::Zero(num_dofs()));
+  Eigen::SparseMatrix<double> Ht = H.transpose();
+  return 0.5 * (H + Ht);
+}
+
+Eigen::VectorXd ShellEnergy::lumped_mass() const {
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(num_dofs());
+  const double rho_h = material_.density * material_.thickness;
+  for (int t = 0; t < rest_.num_triangles(); ++t)
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) m[3 * rest_.triangles(t, i) + c] += rho_h * triangles_[t].area / 3.0;
+  return m;
+}
+
+Eigen::MatrixXd ShellEnergy::rigid_motions() const {
+  // Connected pieces (through shared edges), each with its own six rigid motions.
+  std::vector<int> parent(num_vertices_);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::function<int(int)> root = [&](int v) { return parent[v] == v ? v : parent[v] = root(parent[v]); };
+  for (const auto& e : topology_.edges) parent[root(e.v0)] = root(e.v1);
+  std::vector<int> piece(num_vertices_, -1), piece_of_root(num_vertices_, -1);
+  int pieces = 0;
+  for (int v = 0; v < num_vertices_; ++v) {
+    const int r = root(v);
+    if (piece_of_root[r] < 0) piece_of_root[r] = pieces++;
+    piece[v] = piece_of_root[r];
+  }
+  std::vector<Eigen::Vector3d> centroid(pieces, Eigen::Vector3d::Zero());
+  std::vector<int> count(pieces, 0);
+  for (int v = 0; v < num_vertices_; ++v) centroid[piece[v]] += rest_.vertices.row(v).transpose(), ++count[piece[v]];
+  for (int p = 0; p < pieces; ++p) centroid[p] /= count[p];
+
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(num_dofs(), 6 * pieces);
+  for (int v = 0; v < num_vertices_; ++v) {
+    const int p = piece[v];
+    const Eigen::Vector3d x = rest_.vertices.row(v).transpose() - centroid[p];
+    for (int c = 0; c < 3; ++c) R(3 * v + c, 6 * p + c) = 1.0;
+    for (int a = 0; a < 3; ++a) R.block<3, 1>(3 * v, 6 * p + 3 + a) = Eigen::Vector3d::Unit(a).cross(x);
+  }
+  return R;
+}
+
+}  // namespace shellsound

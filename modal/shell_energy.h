@@ -1,0 +1,100 @@
+#pragma once
+// The discrete thin-shell energy W = W_membrane + W_bending (formulas.md §5), with its value,
+// gradient and exact Hessian at any deformed state. The modal stiffness is its Hessian at rest;
+// the synthesis stage reuses the same element energies for nonlinear forces.
+//
+// Membrane: StVK on the constant-strain-triangle Green strain (§5.1),
+//   W_m = Σ_T Ā_T · Eh/(2(1-ν²)) · [(1-ν) tr(E²) + ν (tr E)²],  E = ½ ā⁻¹(a - ā).
+// Bending (default, "midedge"): Kirchhoff–Love with the material's ν (§5.2),
+//   W_b = Σ_T Ā_T · Eh³/(24(1-ν²)) · [(1-ν) tr(S²) + ν (tr S)²],  S = ā⁻¹(b - b̄),
+// where the second fundamental form b of triangle T comes from unit directors d_j at its three
+// edge midpoints (Grinspun et al. 2006; Chen, Wen, Vouga's libshell "midedge angle" family):
+// the linear director field with d(m_j) = d_j has the derivative 2(d_{k+1} - d_{k+2}) along the
+// edge e_k, so b(e_k, e_k) = 2 e_k·(d_{k+1} - d_{k+2}) for the three edges, which fixes the 2×2
+// form. Each director is perpendicular to its edge: the normalized mean of the two face normals,
+// rotated about the edge by an angle φ_e that is an extra degree of freedom per edge. On a flat
+// plate this makes the bending part the Morley element (P2, vertex deflections plus mid-edge
+// normal slopes), which converges on unstructured meshes; without φ (directors fixed at the
+// mean normal) it would not. φ carries no mass and is condensed by the eigen-solve.
+// Optional ("hinge"): Grinspun et al. 2003 dihedral-angle energy (§5.2.1); 3x too stiff on plates
+// and cylinders, kept for comparison only.
+//
+// Generalized coordinates q = [u (3N, vertex displacements, m); φ (E edge angles, rad)].
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <string>
+#include <vector>
+
+#include "meshes/tri_mesh.h"
+#include "modal/material.h"
+
+namespace shellsound {
+
+enum class BendingModel { midedge, hinge };
+BendingModel parse_bending_model(const std::string& s);  // "midedge" | "hinge"
+std::string to_string(BendingModel b);
+
+class ShellEnergy {
+ public:
+  ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending = BendingModel::midedge);
+
+  int num_vertices() const { return num_vertices_; }
+  int num_edges() const { return int(topology_.edges.size()); }
+  int num_dofs() const;  // 3N (+ E for midedge)
+  BendingModel bending_model() const { return bending_; }
+  const EdgeTopology& topology() const { return topology_; }
+
+  double energy(const Eigen::VectorXd& q) const;
+  Eigen::VectorXd gradient(const Eigen::VectorXd& q) const;
+  Eigen::SparseMatrix<double> hessian(const Eigen::VectorXd& q) const;
+  double membrane_energy(const Eigen::VectorXd& q) const;
+  double bending_energy(const Eigen::VectorXd& q) const;
+  // The Hessian at rest (q = 0), assembled as Σ_T Jᵀ C J (the strain-curvature terms vanish there).
+  Eigen::SparseMatrix<double> rest_stiffness() const;
+  // Lumped mass per generalized coordinate: ρ h Ā_T / 3 to each vertex of T (three dofs), 0 for φ.
+  Eigen::VectorXd lumped_mass() const;
+  // The rigid motions (3 translations, 3 infinitesimal rotations about the centroid) of each
+  // connected piece, as columns in q-space (φ = 0: the energy is frame-invariant).
+  Eigen::MatrixXd rigid_motions() const;
+
+  // Elements for cubature (synthesis stage): a triangle's membrane + bending terms are one element.
+  int num_elements() const;
+  // Generalized coordinates element e depends on (-1 where a slot is unused, e.g. no flap vertex).
+  std::vector<int> element_dofs(int e) const;
+  double element_energy(int e, const Eigen::VectorXd& q) const;
+  // Gradient with respect to element_dofs(e) (zeros in unused slots).
+  Eigen::VectorXd element_gradient(int e, const Eigen::VectorXd& q) const;
+
+ private:
+  struct RestTriangle {
+    Eigen::Matrix2d abar_inv;  // inverse rest metric in the edge basis (e1, e2)
+    double area;               // Ā
+    double s_membrane[3];      // rest |e_k|²
+    double s_bending[3];       // rest b(e_k, e_k)
+    int flap[3];               // vertex across edge k (opposite vertex k), -1 on the boundary
+    int edge[3];               // global edge opposite vertex k
+    double edge_sign[3];       // +1 when local e_k = x_{k+2} - x_{k+1} runs from edge.v0 to edge.v1
+  };
+  struct RestHinge {
+    int v[4];  // a, b (the edge), c (in the first triangle), d (in the second)
+    double theta, weight;  // rest angle; 3|ē|²/(Ā1+Ā2)
+  };
+  template <class S> S triangle_membrane(int t, const Eigen::VectorXd& q, const std::vector<S>& local) const;
+  template <class S> S triangle_bending(int t, const std::vector<S>& local) const;
+  template <class S> S hinge_bending(int h, const std::vector<S>& local) const;
+  std::vector<int> triangle_dofs(int t) const;  // 21 slots: 3 vertices, 3 flaps, 3 edge angles
+  std::vector<int> hinge_dofs(int h) const;     // 12 slots
+  template <class S> S element_energy_local(int e, const std::vector<S>& local) const;
+  template <class S> std::vector<S> gather(int e, const Eigen::VectorXd& q, const std::vector<int>& dofs) const;
+
+  TriMesh rest_;
+  EdgeTopology topology_;
+  Material material_;
+  BendingModel bending_;
+  int num_vertices_;
+  double k_membrane_, k_bending_, nu_;
+  std::vector<RestTriangle> triangles_;
+  std::vector<RestHinge> hinges_;
+};
+
+}  // namespace shellsound

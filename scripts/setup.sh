@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages shellsound needs (run as root on a fresh machine; a no-op when
+# everything is there). The list is the single source of truth for the project's dependencies.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config ccache lld git
+  libeigen3-dev libspectra-dev libsuitesparse-dev
+  libopenblas0-pthread libopenblas-pthread-dev   # the reference BLAS makes sparse factorizations 3-4x slower
+  libgmsh-dev
+  libhdf5-openmpi-dev                            # the HDF5 that deal.II links (never the serial one too)
+  libdeal.ii-dev libmumps-dev
+  libfftw3-dev libsndfile1-dev libbullet-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-scipy python3-h5py       # the README's h5py examples and the reference checks
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,254 @@
+#include "synthesis/cli.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "common/log.h"
+#include "meshes/generators.h"
+#include "meshes/mesh_checks.h"
+#include "meshes/mesh_io.h"
+#include "modal/shell_modes.h"
+#include "modal/vtu_writer.h"
+#include "synthesis/artifact_info.h"
+
+namespace shellsound {
+namespace {
+
+// ---- shellsound mesh ----
+struct MeshArgs {
+  std::string shape, output, algorithm = "frontal";
+  double radius = 0.1, height = 0.2, a = 0.3, b = 0.3, depth = 0.05, rim_radius = 0.1, dome_height = 0.02,
+         hole_radius = 0.006, edge_length = 0;
+  int triangles = 0, subdivisions = 4;
+};
+
+int algorithm_code(const std::string& name) {
+  if (name == "frontal") return 6;
+  if (name == "delaunay") return 5;
+  if (name == "meshadapt") return 1;
+  throw InputError("unknown meshing algorithm '" + name + "'", "use frontal (default), delaunay or meshadapt");
+}
+
+TriMesh generate_mesh(const MeshArgs& a) {
+  MeshSize size;
+  size.edge_length = a.edge_length;
+  size.triangles = a.triangles;
+  size.algorithm = algorithm_code(a.algorithm);
+  if (a.shape != "icosphere" && size.edge_length <= 0 && size.triangles <= 0) size.triangles = 20000;
+  if (a.shape == "icosphere") return make_icosphere(a.radius, a.subdivisions);
+  if (a.shape == "sphere") return make_sphere(a.radius, size);
+  if (a.shape == "plate") return make_plate(a.a, a.b, size);
+  if (a.shape == "disc") return make_disc(a.radius, size);
+  if (a.shape == "can") return make_can(a.radius, a.height, size);
+  if (a.shape == "bowl") return make_bowl(a.rim_radius, a.depth, size);
+  if (a.shape == "cymbal") return make_cymbal(a.radius, a.dome_height, a.hole_radius, size);
+  throw InputError("unknown shape '" + a.shape + "'", "use sphere, icosphere, plate, disc, can, bowl or cymbal");
+}
+
+void add_mesh_command(CLI::App& app, MeshArgs& a) {
+  auto* cmd = app.add_subcommand("mesh", "Generate a surface mesh (gmsh, metres): sphere, icosphere, plate, disc, "
+                                         "can, bowl, cymbal");
+  cmd->add_option("shape", a.shape, "sphere | icosphere | plate | disc | can | bowl | cymbal")->required();
+  cmd->add_option("--radius", a.radius, "sphere/icosphere/disc/can/cymbal radius (m)")->capture_default_str();
+  cmd->add_option("--height", a.height, "can height (m)")->capture_default_str();
+  cmd->add_option("--a", a.a, "plate side along x (m)")->capture_default_str();
+  cmd->add_option("--b", a.b, "plate side along y (m)")->capture_default_str();
+  cmd->add_option("--rim-radius", a.rim_radius, "bowl rim radius (m)")->capture_default_str();
+  cmd->add_option("--depth", a.depth, "bowl depth (m)")->capture_default_str();
+  cmd->add_option("--dome-height", a.dome_height, "cymbal dome height (m)")->capture_default_str();
+  cmd->add_option("--hole-radius", a.hole_radius, "cymbal centre hole radius (m)")->capture_default_str();
+  cmd->add_option("--edge-length", a.edge_length, "target edge length (m)");
+  cmd->add_option("--triangles", a.triangles, "target triangle count (default 20000)");
+  cmd->add_option("--subdivisions", a.subdivisions, "icosphere subdivisions (20*4^s triangles)")->capture_default_str();
+  cmd->add_option("--algorithm", a.algorithm, "frontal | delaunay | meshadapt")->capture_default_str();
+  cmd->add_option("-o,--output", a.output, "output mesh (.obj or .msh)")->required();
+  cmd->callback([&a]() {
+    require_writable_output(a.output);
+    TriMesh mesh = generate_mesh(a);
+    MeshCheckOptions check;
+    check.source = a.shape;
+    check.units = LengthUnit::m;
+    const MeshReport rep = check_and_prepare_mesh(mesh, check);
+    write_mesh(mesh, a.output);
+    std::printf("%s: %d vertices, %d triangles, %s, area %.6g m^2 -> %s\n", a.shape.c_str(), rep.vertices,
+                rep.triangles, rep.closed ? "closed" : "open", rep.area, a.output.c_str());
+  });
+}
+
+// ---- shellsound modes ----
+struct ModesArgs {
+  std::string mesh, material = "steel", units, output, vtu_dir, bending = "midedge";
+  double thickness = 1e-3, fmax = 0;
+  std::vector<double> band;
+  int modes = 0;
+  bool require_closed = false;
+  CLI::Option* modes_option = nullptr;  // set when --modes was given
+  int vtu_count = 10;
+  bool modes_given() const { return modes_option && modes_option->count() > 0; }
+};
+
+void print_frequency_table(const ModalModel& model, std::FILE* out) {
+  std::fprintf(out, "%6s %14s %12s\n", "mode", "frequency_Hz", "residual");
+  for (int i = 0; i < model.num_modes(); ++i)
+    std::fprintf(out, "%6d %14.4f %12.3e\n", i, model.frequency_hz(i), model.residuals[i]);
+}
+
+ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::string& source) {
+  Material material = load_material(a.material);
+  material.thickness = a.thickness;
+  validate_material(material, true);
+  TriMesh mesh = input_mesh;
+  MeshCheckOptions check;
+  check.source = source;
+  check.require_closed = a.require_closed;
+  if (!a.units.empty()) check.units = parse_length_unit(a.units);
+  const MeshReport rep = check_and_prepare_mesh(mesh, check);
+  spdlog::info("{}: {} vertices, {} triangles, {}, {} component(s)", source, rep.vertices, rep.triangles,
+               rep.closed ? "closed" : "open", rep.components);
+
+  ShellModesOptions opt;
+  opt.bending = parse_bending_model(a.bending);
+  if (a.modes_given()) {
+    if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
+                                       "give the number of elastic modes wanted, e.g. --modes 50");
+    opt.solve.num_modes = a.modes;
+  }
+  if (a.fmax != 0) {
+    if (a.fmax < 0) throw InputError("--fmax must be positive", "give a frequency in Hz, e.g. --fmax 5000");
+    opt.solve.fmax_hz = a.fmax;
+  }
+  if (!a.band.empty()) {
+    opt.solve.band_lo_hz = a.band[0];
+    opt.solve.band_hi_hz = a.band[1];
+  }
+  if (!a.modes_given() && a.fmax == 0 && a.band.empty()) opt.solve.num_modes = 50;
+  opt.solve.expected_rigid_modes = 6 * rep.components;
+  ShellModesReport report;
+  ModalModel model = compute_shell_modes(mesh, material, rep.closed, opt, &report);
+  spdlog::info("eigen-solve: factorization {:.2f} s, Lanczos {:.2f} s, {} rigid modes removed",
+               report.solve.factor_seconds, report.solve.lanczos_seconds, model.rigid_modes_removed);
+  return model;
+}
+
+void write_outputs(const ModalModel& model, const ModesArgs& a) {
+  write_modal_model(model, a.output);
+  if (!a.vtu_dir.empty()) {
+    std::vector<int> which;
+    for (int i = 0; i < std::min(a.vtu_count, model.num_modes()); ++i) which.push_back(i);
+    write_modes_vtu(model, a.vtu_dir, which);
+  }
+}
+
+void add_modes_options(CLI::App* cmd, ModesArgs& a) {
+  cmd->add_option("--material", a.material, "steel | aluminium | brass | glass | ceramic | abs | polystyrene | wood, "
+                                            "or my.json")->capture_default_str();
+  cmd->add_option("--thickness", a.thickness, "shell thickness (m)")->capture_default_str();
+  auto* modes = cmd->add_option("--modes", a.modes, "number of elastic modes (default 50)");
+  cmd->add_option("--fmax", a.fmax, "all modes below this frequency (Hz)")->excludes(modes);
+  cmd->add_option("--band", a.band, "all modes in [F1, F2] Hz (shift inside the band)")->expected(2)->excludes(modes);
+  cmd->add_option("--bending", a.bending, "midedge (convergent, default) | hinge (reference only)")
+      ->capture_default_str();
+  cmd->add_option("--vtu", a.vtu_dir, "write mode shapes for ParaView into this directory");
+  cmd->add_option("--vtu-modes", a.vtu_count, "how many modes --vtu writes")->capture_default_str();
+  a.modes_option = modes;
+}
+
+void add_modes_command(CLI::App& app, ModesArgs& a) {
+  auto* cmd = app.add_subcommand("modes", "Thin-shell modal analysis of a surface mesh -> *.modes.h5");
+  cmd->add_option("mesh", a.mesh, "surface mesh (.obj, .stl, .ply, .msh)")->required();
+  cmd->add_option("--units", a.units, "m | cm | mm: the mesh file's length unit");
+  cmd->add_flag("--require-closed", a.require_closed, "refuse an open mesh (for objects that must be closed)");
+  cmd->add_option("-o,--output", a.output, "output modal model (*.modes.h5)")->required();
+  add_modes_options(cmd, a);
+  cmd->final_callback([&a]() {
+    require_writable_output(a.output);
+    const TriMesh mesh = read_mesh(a.mesh);
+    const ModalModel model = run_modes(a, mesh, a.mesh);
+    write_outputs(model, a);
+    print_frequency_table(model, stdout);
+    std::printf("wrote %s (%d modes, %d rigid removed)\n", a.output.c_str(), model.num_modes(),
+                model.rigid_modes_removed);
+  });
+}
+
+// ---- shellsound demo: the main job on the built-in default object ----
+struct DemoArgs {
+  std::string out_dir = "out/demo";
+  int triangles = 20000;
+  ModesArgs modes;
+};
+
+void add_demo_command(CLI::App& app, DemoArgs& d) {
+  auto* cmd = app.add_subcommand("demo", "The main job on the default object: a steel can (r 0.08 m, h 0.2 m, open "
+                                         "top, wall 0.5 mm, ~20k triangles): mesh, modes, frequency table");
+  cmd->add_option("-o,--output", d.out_dir, "output directory")->capture_default_str();
+  cmd->add_option("--triangles", d.triangles, "target triangle count")->capture_default_str();
+  d.modes.thickness = 5e-4;
+  add_modes_options(cmd, d.modes);
+  cmd->final_callback([&d]() {
+    std::filesystem::create_directories(d.out_dir);
+    const std::string mesh_path = d.out_dir + "/can.obj";
+    d.modes.output = d.out_dir + "/can.modes.h5";
+    require_writable_output(d.modes.output);
+    const double t0 = wall_seconds();
+    MeshSize size;
+    size.triangles = d.triangles;
+    TriMesh mesh = make_can(0.08, 0.2, size);
+    write_mesh(mesh, mesh_path);
+    const ModalModel model = run_modes(d.modes, mesh, "default can");
+    write_outputs(model, d.modes);
+    std::printf("default object: steel can, radius 0.08 m, height 0.2 m, open top, wall %.2g m, %d triangles\n",
+                d.modes.thickness, mesh.num_triangles());
+    print_frequency_table(model, stdout);
+    std::printf("wrote %s and %s in %.1f s\n", mesh_path.c_str(), d.modes.output.c_str(), wall_seconds() - t0);
+  });
+}
+
+void add_info_command(CLI::App& app, std::string& path) {
+  auto* cmd = app.add_subcommand("info", "Check an artifact (*.h5) against its schema and summarize it");
+  cmd->add_option("file", path, "artifact file")->required();
+  cmd->callback([&path]() { std::cout << describe_artifact(path); });
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"shellsound: the sound of struck objects from their shape and material"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("shellsound ") + SHELLSOUND_VERSION);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off")->capture_default_str();
+  app.parse_complete_callback([&log_level]() { set_log_level(log_level); });
+
+  MeshArgs mesh_args;
+  ModesArgs modes_args;
+  DemoArgs demo_args;
+  std::string info_path;
+  add_mesh_command(app, mesh_args);
+  add_modes_command(app, modes_args);
+  add_demo_command(app, demo_args);
+  add_info_command(app, info_path);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n  fix: %s\n", e.problem().c_str(), e.fix().c_str());
+    return 2;
+  } catch (const NumericalError& e) {
+    std::fprintf(stderr, "error (numerical): %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace shellsound

@@ -1,0 +1,14 @@
+# One GoogleTest executable per tests/test_*.cpp, each test registered with CTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB SHELLSOUND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${SHELLSOUND_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE shellsound_cli GTest::gtest_main)
+  target_include_directories(${name} SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    SHELLSOUND_BINARY="$<TARGET_FILE:shellsound>" SHELLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} shellsound)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()

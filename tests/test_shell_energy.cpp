@@ -1,0 +1,183 @@
+// The shell energy: exact gradient and Hessian (against finite differences), frame invariance,
+// and the bending patch test that separates a convergent model from the hinge energy.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "modal/shell_energy.h"
+
+namespace shellsound {
+namespace {
+
+Material steel_1mm() {
+  Material m;
+  m.name = "steel";
+  m.youngs_modulus = 2e11;
+  m.poisson_ratio = 0.3;
+  m.density = 7850;
+  m.thickness = 1e-3;
+  return m;
+}
+
+// A perturbed n x n grid on [0, L]², each cell split along a random diagonal; optionally bent
+// onto a cylinder of radius R (z = R - sqrt(R² - x²)) to have rest curvature.
+TriMesh perturbed_grid(int n, double L, double jitter, double bend_radius, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  TriMesh m;
+  m.vertices.resize((n + 1) * (n + 1), 3);
+  const double h = L / n;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const bool interior = i > 0 && j > 0 && i < n && j < n;
+      double x = i * h + (interior ? jitter * h * u(rng) : 0);
+      double y = j * h + (interior ? jitter * h * u(rng) : 0);
+      double z = bend_radius > 0 ? bend_radius - std::sqrt(bend_radius * bend_radius - (x - L / 2) * (x - L / 2)) : 0;
+      m.vertices.row(j * (n + 1) + i) << x, y, z;
+    }
+  m.triangles.resize(2 * n * n, 3);
+  int t = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      if (rng() % 2) {
+        m.triangles.row(t++) << a, b, d;
+        m.triangles.row(t++) << a, d, c;
+      } else {
+        m.triangles.row(t++) << a, b, c;
+        m.triangles.row(t++) << b, d, c;
+      }
+    }
+  return m;
+}
+
+Eigen::VectorXd random_state(const ShellEnergy& W, double scale_u, double scale_phi, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::VectorXd q(W.num_dofs());
+  for (int i = 0; i < q.size(); ++i) q[i] = (i < 3 * W.num_vertices() ? scale_u : scale_phi) * g(rng);
+  return q;
+}
+
+class ShellEnergyDerivatives : public ::testing::TestWithParam<BendingModel> {};
+
+TEST_P(ShellEnergyDerivatives, GradientAndHessianMatchFiniteDifferences) {
+  const TriMesh mesh = perturbed_grid(4, 0.05, 0.25, 0.08, 7);
+  const ShellEnergy W(mesh, steel_1mm(), GetParam());
+  const Eigen::VectorXd q = random_state(W, 1e-3, 0.05, 3);  // deflections ~ h: nonlinear regime
+  const Eigen::VectorXd g = W.gradient(q);
+  const Eigen::MatrixXd H = Eigen::MatrixXd(W.hessian(q));
+  const double eps = 1e-7;
+  double grad_err = 0, hess_err = 0;
+  for (int i = 0; i < W.num_dofs(); ++i) {
+    Eigen::VectorXd qp = q, qm = q;
+    const double step = eps * (i < 3 * W.num_vertices() ? 1.0 : 100.0);
+    qp[i] += step;
+    qm[i] -= step;
+    grad_err = std::max(grad_err, std::abs((W.energy(qp) - W.energy(qm)) / (2 * step) - g[i]));
+    const Eigen::VectorXd dg = (W.gradient(qp) - W.gradient(qm)) / (2 * step);
+    hess_err = std::max(hess_err, (dg - H.col(i)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(grad_err, 1e-6 * g.cwiseAbs().maxCoeff());
+  EXPECT_LT(hess_err, 1e-5 * H.cwiseAbs().maxCoeff());
+  EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+}
+
+TEST_P(ShellEnergyDerivatives, FrameInvariant) {
+  const TriMesh mesh = perturbed_grid(4, 0.05, 0.25, 0.08, 11);
+  const ShellEnergy W(mesh, steel_1mm(), GetParam());
+  // A finite rotation (30 degrees about a skew axis) plus a translation costs no energy...
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d x = mesh.vertices.row(v).transpose();
+    q.segment<3>(3 * v) = R * x - x + Eigen::Vector3d(0.1, -0.2, 0.3);
+  }
+  const Eigen::VectorXd q_def = random_state(W, 1e-3, 0.0, 5);
+  EXPECT_LT(W.energy(q), 1e-12 * W.energy(q_def));  // ...while a deformation of the same size does.
+  // ...and the rest stiffness annihilates the infinitesimal rigid motions.
+  const Eigen::SparseMatrix<double> K = W.rest_stiffness();
+  const Eigen::MatrixXd KR = K * W.rigid_motions();
+  EXPECT_LT(KR.cwiseAbs().maxCoeff(), 1e-9 * Eigen::MatrixXd(K).cwiseAbs().maxCoeff());
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, ShellEnergyDerivatives, ::testing::Values(BendingModel::midedge, BendingModel::hinge));
+
+// Linearized energy ½ qᵀ K q of w = ½ κ_xx x² + κ_xy x y + ½ κ_yy y² on a flat unstructured patch
+// against the Kirchhoff plate energy D/2 ∫ [(1-ν) tr(H²) + ν (tr H)²] dA. For the mid-edge model
+// the edge angles are set to the exact normal slopes at the edge midpoints (the Morley element's
+// degrees of freedom): φ_e = -(∇w(m_e) - ḡ_e)·(t_e × ẑ), ḡ_e the mean of the adjacent faces' P1
+// gradients that the reference director already carries. Every quadratic is then exact (patch
+// test); the hinge energy has no such freedom and is not.
+double quadratic_bending_ratio(BendingModel model, double kxx, double kxy, double kyy) {
+  const double L = 0.1;
+  const TriMesh mesh = perturbed_grid(8, L, 0.3, 0, 21);
+  const Material mat = steel_1mm();
+  const ShellEnergy W(mesh, mat, model);
+  const Eigen::SparseMatrix<double> K = W.rest_stiffness();
+  const int nu = 3 * mesh.num_vertices();
+  auto w = [&](double x, double y) { return 0.5 * kxx * x * x + kxy * x * y + 0.5 * kyy * y * y; };
+  auto grad_w = [&](double x, double y) { return Eigen::Vector2d(kxx * x + kxy * y, kxy * x + kyy * y); };
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
+  for (int v = 0; v < mesh.num_vertices(); ++v) q[3 * v + 2] = w(mesh.vertices(v, 0), mesh.vertices(v, 1));
+  if (model == BendingModel::midedge) {
+    auto face_gradient = [&](int t) {  // gradient of the P1 interpolant of w on triangle t
+      Eigen::Matrix2d A;
+      Eigen::Vector2d rhs;
+      const Eigen::Vector2d p0 = mesh.vertices.row(mesh.triangles(t, 0)).head<2>().transpose();
+      for (int k = 1; k < 3; ++k) {
+        const Eigen::Vector2d pk = mesh.vertices.row(mesh.triangles(t, k)).head<2>().transpose();
+        A.row(k - 1) = (pk - p0).transpose();
+        rhs[k - 1] = w(pk.x(), pk.y()) - w(p0.x(), p0.y());
+      }
+      return Eigen::Vector2d(A.inverse() * rhs);
+    };
+    const auto& edges = W.topology().edges;
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const Eigen::Vector2d a = mesh.vertices.row(edges[e].v0).head<2>().transpose();
+      const Eigen::Vector2d b = mesh.vertices.row(edges[e].v1).head<2>().transpose();
+      const Eigen::Vector2d t = (b - a).normalized();
+      const Eigen::Vector2d t_cross_z(t.y(), -t.x());
+      const Eigen::Vector2d mid = 0.5 * (a + b);
+      Eigen::Vector2d g_ref = face_gradient(edges[e].tri[0]);
+      if (edges[e].tri[1] >= 0) g_ref = 0.5 * (g_ref + face_gradient(edges[e].tri[1]));
+      q[nu + int(e)] = -(grad_w(mid.x(), mid.y()) - g_ref).dot(t_cross_z);
+    }
+  }
+  const double discrete = 0.5 * q.dot(K * q);
+  const double D = mat.youngs_modulus * std::pow(mat.thickness, 3) / (12 * (1 - 0.09));
+  const double trH = kxx + kyy, trH2 = kxx * kxx + 2 * kxy * kxy + kyy * kyy;
+  const double exact = 0.5 * D * ((1 - 0.3) * trH2 + 0.3 * trH * trH) * L * L;
+  return discrete / exact;
+}
+
+TEST(ShellBending, MidedgePassesThePatchTestOnUnstructuredMeshes) {
+  EXPECT_NEAR(quadratic_bending_ratio(BendingModel::midedge, 1.0, 0.0, 0.0), 1.0, 1e-6);  // cylindrical
+  EXPECT_NEAR(quadratic_bending_ratio(BendingModel::midedge, 1.0, 0.0, 1.0), 1.0, 1e-6);  // spherical
+  EXPECT_NEAR(quadratic_bending_ratio(BendingModel::midedge, 0.0, 1.0, 0.0), 1.0, 1e-6);  // twist
+  EXPECT_NEAR(quadratic_bending_ratio(BendingModel::midedge, 0.3, -0.7, 1.1), 1.0, 1e-6);
+}
+
+TEST(ShellBending, HingeEnergyIsTooStiffOnCylindricalBending) {
+  // formulas.md §5.2: about 3x; assert it is far from 1 so the default can never silently be it.
+  EXPECT_GT(quadratic_bending_ratio(BendingModel::hinge, 1.0, 0.0, 0.0), 1.5);
+}
+
+TEST(ShellMembrane, UniformStretchEnergyIsExact) {
+  const TriMesh mesh = perturbed_grid(5, 0.1, 0.3, 0, 4);
+  const Material mat = steel_1mm();
+  const ShellEnergy W(mesh, mat, BendingModel::midedge);
+  // u = ε x along x (Green strain E_xx = ε + ε²/2): W = A h E/(2(1-ν²)) E_xx².
+  const double eps = 1e-3;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
+  for (int v = 0; v < mesh.num_vertices(); ++v) q[3 * v] = eps * mesh.vertices(v, 0);
+  const double exx = eps + 0.5 * eps * eps;
+  const double exact = 0.01 * mat.thickness * mat.youngs_modulus / (2 * (1 - 0.09)) * exx * exx;
+  EXPECT_NEAR(W.membrane_energy(q) / exact, 1.0, 1e-10);
+  EXPECT_LT(std::abs(W.bending_energy(q)), 1e-12 * exact);
+}
+
+}  // namespace
+}  // namespace shellsound
