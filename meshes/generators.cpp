@@ -3,6 +3,8 @@
 #include <gmsh.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <unordered_map>
@@ -44,15 +46,43 @@ double edge_length_for(const MeshSize& size, double area, const std::string& wha
 // Builds the CAD model with `build` (OpenCASCADE kernel, synchronized by it), meshes its
 // surfaces with edge length h and returns the triangles, consistently oriented with normals
 // pointing away from `inside` on average and checked like any input mesh.
-TriMesh mesh_with_gmsh(const std::string& what, double h, int algorithm, const Eigen::Vector3d& inside,
+TriMesh mesh_with_gmsh(const std::string& what, double h, const MeshSize& size, const Eigen::Vector3d& inside,
                        bool closed, const std::function<void()>& build) {
   GmshSession session("shellsound_" + what);
   TriMesh mesh;
+  const int algorithm = size.algorithm;
   try {
     build();
     gmsh::option::setNumber("Mesh.Algorithm", algorithm);
     gmsh::option::setNumber("Mesh.MeshSizeMax", h);
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * h);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * h * std::min(1.0, size.junction_refinement));
+    if (size.junction_refinement < 1) {
+      // Junctions where two faces meet at a crease (the can's bottom edge) carry a bending
+      // boundary layer of width ~ sqrt(R t); grade the size there to h·ratio, growing back to h
+      // at a slope of 1/6 (Distance + Threshold fields).
+      std::vector<double> junctions;
+      gmsh::vectorpair curves;
+      gmsh::model::getEntities(curves, 1);
+      for (const auto& [dim, tag] : curves) {
+        std::vector<int> up, down;
+        gmsh::model::getAdjacencies(1, tag, up, down);
+        std::sort(up.begin(), up.end());
+        if (std::unique(up.begin(), up.end()) - up.begin() >= 2) junctions.push_back(tag);
+      }
+      if (!junctions.empty()) {
+        const double h_min = h * size.junction_refinement;
+        const int distance = gmsh::model::mesh::field::add("Distance");
+        gmsh::model::mesh::field::setNumbers(distance, "CurvesList", junctions);
+        gmsh::model::mesh::field::setNumber(distance, "NumPointsPerCurve", 200);
+        const int threshold = gmsh::model::mesh::field::add("Threshold");
+        gmsh::model::mesh::field::setNumber(threshold, "InField", distance);
+        gmsh::model::mesh::field::setNumber(threshold, "SizeMin", h_min);
+        gmsh::model::mesh::field::setNumber(threshold, "SizeMax", h);
+        gmsh::model::mesh::field::setNumber(threshold, "DistMin", 2 * h_min);
+        gmsh::model::mesh::field::setNumber(threshold, "DistMax", 2 * h_min + 6 * (h - h_min));
+        gmsh::model::mesh::field::setAsBackgroundMesh(threshold);
+      }
+    }
     // The target h already resolves the (smooth, large-radius) shapes; curvature refinement
     // would only make the triangle count miss its target.
     gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
@@ -191,7 +221,7 @@ TriMesh make_icosphere(double radius, int subdivisions) {
 TriMesh make_sphere(double radius, const MeshSize& size) {
   require_positive(radius, "sphere", "radius");
   const double h = edge_length_for(size, 4 * M_PI * radius * radius, "sphere");
-  return mesh_with_gmsh("sphere", h, size.algorithm, Eigen::Vector3d::Zero(), true, [&] {
+  return mesh_with_gmsh("sphere", h, size, Eigen::Vector3d::Zero(), true, [&] {
     gmsh::model::occ::addSphere(0, 0, 0, radius);
     keep_faces([](int, const std::string&) { return true; });  // the boundary of the ball
   });
@@ -202,7 +232,7 @@ TriMesh make_plate(double a, double b, const MeshSize& size) {
   require_positive(b, "plate", "side b");
   const double h = edge_length_for(size, a * b, "plate");
   // "Inside" below the plate: normals +z.
-  return mesh_with_gmsh("plate", h, size.algorithm, {0, 0, -(a + b)}, false, [&] {
+  return mesh_with_gmsh("plate", h, size, {0, 0, -(a + b)}, false, [&] {
     gmsh::model::occ::addRectangle(-a / 2, -b / 2, 0, a, b);
     gmsh::model::occ::synchronize();
   });
@@ -211,7 +241,7 @@ TriMesh make_plate(double a, double b, const MeshSize& size) {
 TriMesh make_disc(double radius, const MeshSize& size) {
   require_positive(radius, "disc", "radius");
   const double h = edge_length_for(size, M_PI * radius * radius, "disc");
-  return mesh_with_gmsh("disc", h, size.algorithm, {0, 0, -radius}, false, [&] {
+  return mesh_with_gmsh("disc", h, size, {0, 0, -radius}, false, [&] {
     gmsh::model::occ::addDisk(0, 0, 0, radius, radius);
     gmsh::model::occ::synchronize();
   });
@@ -224,7 +254,7 @@ TriMesh make_can(double radius, double height, const MeshSize& size) {
   const double h = edge_length_for(size, area, "can");
   // The cylinder's lateral face and bottom disc share the bottom circle, so the mesh is
   // conforming there; the top disc is dropped (open top). Normals face out of the can.
-  return mesh_with_gmsh("can", h, size.algorithm, {0, 0, height / 2}, false, [&] {
+  return mesh_with_gmsh("can", h, size, {0, 0, height / 2}, false, [&] {
     gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, height, radius);
     keep_faces([&](int tag, const std::string& type) {
       if (type != "Plane") return true;
@@ -246,7 +276,7 @@ TriMesh make_bowl(double rim_radius, double depth, const MeshSize& size) {
   const double h = edge_length_for(size, 2 * M_PI * R * depth, "bowl");  // zone area 2πR·d
   // Latitudes on the sphere centred at (0, 0, R): bottom at -π/2, rim where R sin(lat) = d - R.
   const double rim_latitude = std::asin(std::clamp((depth - R) / R, -1.0, 1.0));
-  return mesh_with_gmsh("bowl", h, size.algorithm, {0, 0, R}, false, [&] {
+  return mesh_with_gmsh("bowl", h, size, {0, 0, R}, false, [&] {
     gmsh::model::occ::addSphere(0, 0, R, R, -1, -M_PI / 2, rim_latitude);
     keep_faces([](int, const std::string& type) { return type != "Plane"; });
   });
@@ -269,7 +299,7 @@ TriMesh make_cymbal(double radius, double dome_height, double hole_radius, const
   const double h = edge_length_for(size, 2 * M_PI * R * zone_height, "cymbal");
   const double rim_latitude = std::asin(std::clamp((R - dome_height) / R, -1.0, 1.0));
   const double hole_latitude = std::acos(hole_radius / R);
-  return mesh_with_gmsh("cymbal", h, size.algorithm, {0, 0, dome_height - R}, false, [&] {
+  return mesh_with_gmsh("cymbal", h, size, {0, 0, dome_height - R}, false, [&] {
     gmsh::model::occ::addSphere(0, 0, dome_height - R, R, -1, rim_latitude, hole_latitude);
     keep_faces([](int, const std::string& type) { return type != "Plane"; });
   });

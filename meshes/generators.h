@@ -13,6 +13,9 @@ struct MeshSize {
   double edge_length = 0;  // > 0: use it
   int triangles = 0;       // > 0 and edge_length == 0: derive the edge length from it
   int algorithm = 6;       // gmsh Mesh.Algorithm: 6 Frontal-Delaunay, 5 Delaunay, 1 MeshAdapt
+  // < 1: edge length at creases where two faces meet (the can's bottom edge), as a fraction of
+  // the edge length, graded back to it away from the crease. The triangle-count target ignores it.
+  double junction_refinement = 1.0;
 };
 
 TriMesh make_icosphere(double radius, int subdivisions);              // 20 * 4^s triangles

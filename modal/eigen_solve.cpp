@@ -232,6 +232,7 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
   Eigen::VectorXd lambda;
   Eigen::MatrixXd phi;
   lanczos(nev, V, lambda, phi);
+  spdlog::debug("first Lanczos run: {:.2f} s, {} operator applications", wall_seconds() - t_lanczos, op.applications());
   auto in_band = [&](double l) { return !indefinite || (l >= band_lo && l <= band_hi); };
   // A single-vector Krylov method can miss a copy of an exactly degenerate eigenvalue. The
   // inertia of K − λ_max M says how many eigenvalues lie below λ_max: any that were missed are
@@ -250,7 +251,9 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
       std::sort(sorted.begin(), sorted.end());
       const double top = sorted[std::min<size_t>(nev, sorted.size()) - 1] * (1 + 1e-9);
       const int found_below = int(std::count_if(sorted.begin(), sorted.end(), [&](double l) { return l <= top; }));
+      const double t_count = wall_seconds();
       missing = count_eigenvalues_below(K, m, top) - num_rigid - found_below;
+      result.verify_seconds += wall_seconds() - t_count;
     }
     if (missing <= 0) break;
     if (pass == max_passes) {

@@ -35,7 +35,7 @@ struct EigenSolveResult {
   Eigen::VectorXd residuals;    // ‖Kφ − λMφ‖ / ((‖K‖₁ + λ‖M‖₁)‖φ‖)
   int rigid_modes_removed = 0;
   double shift = 0;
-  double factor_seconds = 0, lanczos_seconds = 0, total_seconds = 0;
+  double factor_seconds = 0, lanczos_seconds = 0, verify_seconds = 0, total_seconds = 0;
   int operator_applications = 0;
   long long factor_nonzeros = 0;
   std::vector<std::string> warnings;

@@ -15,6 +15,8 @@
 #include "modal/shell_modes.h"
 #include "modal/vtu_writer.h"
 #include "synthesis/artifact_info.h"
+#include "validation/convergence.h"
+#include "validation/shell_validation.h"
 
 namespace shellsound {
 namespace {
@@ -25,6 +27,7 @@ struct MeshArgs {
   double radius = 0.1, height = 0.2, a = 0.3, b = 0.3, depth = 0.05, rim_radius = 0.1, dome_height = 0.02,
          hole_radius = 0.006, edge_length = 0;
   int triangles = 0, subdivisions = 4;
+  double junction_refinement = 1.0;
 };
 
 int algorithm_code(const std::string& name) {
@@ -39,6 +42,7 @@ TriMesh generate_mesh(const MeshArgs& a) {
   size.edge_length = a.edge_length;
   size.triangles = a.triangles;
   size.algorithm = algorithm_code(a.algorithm);
+  size.junction_refinement = a.junction_refinement;
   if (a.shape != "icosphere" && size.edge_length <= 0 && size.triangles <= 0) size.triangles = 20000;
   if (a.shape == "icosphere") return make_icosphere(a.radius, a.subdivisions);
   if (a.shape == "sphere") return make_sphere(a.radius, size);
@@ -66,6 +70,9 @@ void add_mesh_command(CLI::App& app, MeshArgs& a) {
   cmd->add_option("--triangles", a.triangles, "target triangle count (default 20000)");
   cmd->add_option("--subdivisions", a.subdivisions, "icosphere subdivisions (20*4^s triangles)")->capture_default_str();
   cmd->add_option("--algorithm", a.algorithm, "frontal | delaunay | meshadapt")->capture_default_str();
+  cmd->add_option("--junction-refinement", a.junction_refinement,
+                  "edge length at creases between faces (the can's bottom edge) as a fraction of the edge length")
+      ->capture_default_str();
   cmd->add_option("-o,--output", a.output, "output mesh (.obj or .msh)")->required();
   cmd->callback([&a]() {
     require_writable_output(a.output);
@@ -130,8 +137,10 @@ ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::s
   opt.solve.expected_rigid_modes = 6 * rep.components;
   ShellModesReport report;
   ModalModel model = compute_shell_modes(mesh, material, rep.closed, opt, &report);
-  spdlog::info("eigen-solve: factorization {:.2f} s, Lanczos {:.2f} s, {} rigid modes removed",
-               report.solve.factor_seconds, report.solve.lanczos_seconds, model.rigid_modes_removed);
+  spdlog::info("eigen-solve: factorization {:.2f} s, Lanczos {:.2f} s (of which inertia check {:.2f} s), {} rigid "
+               "modes removed, max backward error {:.2e}",
+               report.solve.factor_seconds, report.solve.lanczos_seconds, report.solve.verify_seconds,
+               model.rigid_modes_removed, model.residuals.maxCoeff());
   return model;
 }
 
@@ -215,6 +224,58 @@ void add_info_command(CLI::App& app, std::string& path) {
   cmd->callback([&path]() { std::cout << describe_artifact(path); });
 }
 
+// ---- shellsound validate <study> -o DIR ----
+struct ValidateArgs {
+  std::string study, out_dir;
+  std::vector<double> edge_lengths = {0.008, 0.004, 0.002};
+  int modes = 10;
+  double junction_refinement = 0.25;
+};
+
+void write_text(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw InputError("cannot write " + path, "check the output directory");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  });
+}
+
+void add_validate_command(CLI::App& app, ValidateArgs& v) {
+  auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
+                                             "shells (spheres, plates), convergence (default can)");
+  cmd->add_option("study", v.study, "shells | convergence")->required();
+  cmd->add_option("-o,--output", v.out_dir, "report directory")->required();
+  cmd->add_option("--edge-lengths", v.edge_lengths, "convergence: edge lengths (m), each half the previous");
+  cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
+  cmd->add_option("--junction-refinement", v.junction_refinement,
+                  "convergence: edge length at the can's bottom edge, as a fraction (1 = uniform)")
+      ->capture_default_str();
+  cmd->callback([&v]() {
+    std::filesystem::create_directories(v.out_dir);
+    std::string md;
+    if (v.study == "shells") {
+      const double R = 0.1;
+      Material steel = load_material("steel");
+      steel.thickness = 1e-3;
+      MeshSize size;
+      size.triangles = 10000;
+      std::vector<std::pair<std::string, SphereCheck>> spheres;
+      spheres.emplace_back("icosphere, R 0.1 m, h 1 mm", check_free_sphere(make_icosphere(R, 4), R, steel));
+      spheres.emplace_back("gmsh frontal mesh, R 0.1 m, h 1 mm", check_free_sphere(make_sphere(R, size), R, steel));
+      md = shells_validation_markdown(spheres, {check_square_plate(6000), check_circular_plate(6000)});
+    } else if (v.study == "convergence") {
+      const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);
+      md = "# Convergence of the default can's modes\n\n" + convergence_markdown(s);
+      write_text(v.out_dir + "/convergence.csv", convergence_csv(s));
+    } else {
+      throw InputError("unknown study '" + v.study + "'", "use shells or convergence");
+    }
+    write_text(v.out_dir + "/" + v.study + ".md", md);
+    std::fputs(md.c_str(), stdout);
+  });
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
@@ -229,6 +290,8 @@ int run_cli(int argc, char** argv) {
   ModesArgs modes_args;
   DemoArgs demo_args;
   std::string info_path;
+  ValidateArgs validate_args;
+  add_validate_command(app, validate_args);
   add_mesh_command(app, mesh_args);
   add_modes_command(app, modes_args);
   add_demo_command(app, demo_args);

@@ -7,11 +7,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
+#include <sys/wait.h>
 
 namespace {
 namespace fs = std::filesystem;
 
-struct Run {
+struct RunResult {
   int exit_code;
   std::string err;
 };
@@ -29,7 +31,7 @@ class CliErrors : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   void write(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
-  Run run(const std::string& args) const {
+  RunResult run(const std::string& args) const {
     const std::string err = path("stderr.txt");
     const int status = std::system((std::string(SHELLSOUND_BINARY) + " " + args + " >/dev/null 2>" + err).c_str());
     std::ifstream in(err);
@@ -40,7 +42,7 @@ class CliErrors : public ::testing::Test {
   // Runs `modes` on `mesh` with extra args; expects failure mentioning `words` and no output.
   void expect_refused(const std::string& mesh, const std::string& extra, std::initializer_list<const char*> words) {
     const std::string out = path("out.modes.h5");
-    const Run r = run("modes " + path(mesh) + " -o " + out + " --modes 3 " + extra);
+    const RunResult r = run("modes " + path(mesh) + " -o " + out + " --modes 3 " + extra);
     EXPECT_NE(r.exit_code, 0) << r.err;
     for (const char* w : words) EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "' in: " << r.err;
     EXPECT_NE(r.err.find("fix:"), std::string::npos) << r.err;
@@ -72,7 +74,7 @@ TEST_F(CliErrors, MillimetreMeshWithoutUnits) {
                   "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n");
   expect_refused("mm.obj", "", {"--units"});
   // ...and with the unit said, it runs.
-  const Run ok = run("modes " + path("mm.obj") + " --units mm --modes 2 -o " + path("mm.modes.h5"));
+  const RunResult ok = run("modes " + path("mm.obj") + " --units mm --modes 2 -o " + path("mm.modes.h5"));
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_TRUE(fs::exists(path("mm.modes.h5")));
 }
@@ -96,13 +98,13 @@ TEST_F(CliErrors, UnknownJsonKey) {
 }
 TEST_F(CliErrors, ZeroModes) {
   const std::string out = path("zero.modes.h5");
-  const Run r = run("modes " + path("good.obj") + " --modes 0 -o " + out);
+  const RunResult r = run("modes " + path("good.obj") + " --modes 0 -o " + out);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--modes"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 TEST_F(CliErrors, UnwritableOutput) {
-  const Run r = run("modes " + path("good.obj") + " --modes 2 -o " + path("no/such/dir/out.modes.h5"));
+  const RunResult r = run("modes " + path("good.obj") + " --modes 2 -o " + path("no/such/dir/out.modes.h5"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("no")));
@@ -110,14 +112,14 @@ TEST_F(CliErrors, UnwritableOutput) {
 TEST_F(CliErrors, MissingMeshFile) { expect_refused("nothing_here.obj", "", {"nothing_here.obj"}); }
 TEST_F(CliErrors, InfoOnCorruptFile) {
   write("corrupt.modes.h5", "this is not HDF5");
-  const Run r = run("info " + path("corrupt.modes.h5"));
+  const RunResult r = run("info " + path("corrupt.modes.h5"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("HDF5"), std::string::npos) << r.err;
 }
 TEST_F(CliErrors, GoodRunWritesAFileThatInfoAccepts) {
-  const Run r = run("modes " + path("good.obj") + " --modes 2 -o " + path("ok.modes.h5"));
+  const RunResult r = run("modes " + path("good.obj") + " --modes 2 -o " + path("ok.modes.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Run info = run("info " + path("ok.modes.h5"));
+  const RunResult info = run("info " + path("ok.modes.h5"));
   EXPECT_EQ(info.exit_code, 0) << info.err;
 }
 

@@ -34,6 +34,16 @@ fs::path temp_dir() {
   return dir;
 }
 
+// Removes this process's temporary directory after the last test.
+class TempDirCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+};
+const auto* const kTempDirCleanup = ::testing::AddGlobalTestEnvironment(new TempDirCleanup);
+
 void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 // The InputError message f throws; fails the test if it throws nothing or something else.

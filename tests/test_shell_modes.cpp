@@ -9,6 +9,8 @@
 
 #include "meshes/generators.h"
 #include "modal/shell_modes.h"
+#include "validation/convergence.h"
+#include "validation/shell_validation.h"
 #include "validation/shell_references.h"
 
 namespace shellsound {
@@ -19,21 +21,6 @@ Material steel(double thickness, double nu = 0.29) {
   m.poisson_ratio = nu;
   m.thickness = thickness;
   return m;
-}
-
-double max_mass_orthonormality_error(const ModalModel& model) {
-  const Eigen::VectorXd area = vertex_areas(model.mesh);
-  const double rho_h = model.material.density * model.material.thickness;
-  const int r = model.num_modes();
-  double worst = 0;
-  for (int i = 0; i < r; ++i)
-    for (int j = i; j < r; ++j) {
-      double mij = 0;
-      for (int v = 0; v < model.mesh.num_vertices(); ++v)
-        mij += rho_h * area[v] * model.shapes[i].row(v).dot(model.shapes[j].row(v));
-      worst = std::max(worst, std::abs(mij - (i == j ? 1.0 : 0.0)));
-    }
-  return worst;
 }
 
 ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so) {
@@ -58,63 +45,27 @@ TEST_P(FreeSphericalShell, MatchesHayekTorsionalAndBreathingModes) {
   size.triangles = 10000;
   const TriMesh mesh = c.icosphere ? make_icosphere(R, 4) : make_sphere(R, size);
   ASSERT_LE(mesh.num_triangles(), 20000);
-  const Material mat = steel(c.thickness_over_radius * R);
-
-  // ---- lower branch, n = 2..8: 77 modes, with room for interleaved torsional ones ----
-  EigenSolveOptions so;
-  so.num_modes = 100;
-  const ModalModel model = solve(mesh, mat, true, so);
-  EXPECT_EQ(model.rigid_modes_removed, 6);
-  EXPECT_LE(model.residuals.maxCoeff(), 1e-12);
-  EXPECT_LE(max_mass_orthonormality_error(model), 1e-10);
-  std::vector<std::vector<double>> degree_fractions(model.num_modes());
-  for (int i = 0; i < model.num_modes(); ++i) degree_fractions[i] = radial_degree_fractions(mesh, model.shapes[i], 12);
-  for (int n = 2; n <= 8; ++n) {
-    std::vector<int> members;
-    for (int i = 0; i < model.num_modes(); ++i)
-      if (degree_fractions[i][n] >= 0.99) members.push_back(i);
-    const double exact = sphere_lower_branch_hz(n, R, mat);
-    ASSERT_EQ(int(members.size()), 2 * n + 1) << "degree " << n << " multiplet, exact " << exact << " Hz";
-    EXPECT_EQ(members.back() - members.front(), 2 * n) << "degree " << n << " multiplet is not consecutive";
-    double lo = 1e300, hi = 0;
-    for (int i : members) {
-      const double f = model.frequency_hz(i);
-      EXPECT_NEAR(f / exact, 1.0, 0.02) << "mode " << i << " (n = " << n << ")";
-      lo = std::min(lo, f), hi = std::max(hi, f);
-    }
-    EXPECT_LE((hi - lo) / lo, 0.01) << "spread of the n = " << n << " multiplet";
+  const SphereCheck s = check_free_sphere(mesh, R, steel(c.thickness_over_radius * R));
+  EXPECT_EQ(s.rigid_modes_removed, 6);
+  EXPECT_LE(s.max_residual, 1e-12);
+  EXPECT_LE(s.max_orthonormality_error, 1e-10);
+  // n = 2..8: 2n+1 consecutive modes with >= 0.99 of their radial displacement in degree n,
+  // each within 2 % of Hayek's lower branch, spread <= 1 %.
+  for (const MultipletCheck& m : s.lower_branch) {
+    ASSERT_EQ(int(m.members.size()), 2 * m.degree + 1) << "degree " << m.degree << ", exact " << m.exact_hz << " Hz";
+    EXPECT_EQ(m.members.back() - m.members.front(), 2 * m.degree) << "degree " << m.degree << " is not consecutive";
+    EXPECT_LE(m.max_relative_error, 0.02) << "degree " << m.degree;
+    EXPECT_LE(m.spread, 0.01) << "degree " << m.degree;
   }
-
-  // ---- torsional n = 2 multiplet, by a shift inside its band ----
-  const double f_t = sphere_torsional_hz(2, R, mat);
-  EigenSolveOptions band;
-  band.band_lo_hz = 0.97 * f_t;
-  band.band_hi_hz = 1.03 * f_t;
-  const ModalModel t_model = solve(mesh, mat, true, band);
-  // Each of the five exact torsional shapes must lie in the band's modes, at its frequency. On an
-  // unstructured mesh they hybridize with lower-branch modes of nearly the same frequency, so
-  // the match is by subspace (validation/shell_references.h), not mode by mode.
-  const Eigen::MatrixXd fields = torsional2_fields(mesh);
+  // The torsional n = 2 multiplet within 2 %, each exact shape captured by the band's modes.
+  ASSERT_EQ(s.torsional_hz.size(), 5u);
   for (int k = 0; k < 5; ++k) {
-    const FieldMatch fm = match_field(mesh, mat.density * mat.thickness, t_model.shapes, t_model.eigenvalues,
-                                      fields.col(k));
-    EXPECT_GE(fm.captured, 0.95) << "torsional field " << k;
-    EXPECT_NEAR(fm.frequency_hz / f_t, 1.0, 0.02) << "torsional field " << k;
+    EXPECT_GE(s.torsional_captured[k], 0.95) << "torsional field " << k;
+    EXPECT_NEAR(s.torsional_hz[k] / s.torsional_exact_hz, 1.0, 0.02) << "torsional field " << k;
   }
-  EXPECT_LE(t_model.residuals.maxCoeff(), 1e-12);
-
-  // ---- breathing mode, hundreds of modes up, found with --band and identified by shape ----
-  const double f_b = sphere_breathing_hz(R, mat);
-  band.band_lo_hz = 0.985 * f_b;
-  band.band_hi_hz = 1.015 * f_b;
-  const ModalModel b_model = solve(mesh, mat, true, band);
-  int breathing = 0;
-  for (int i = 0; i < b_model.num_modes(); ++i)
-    if (breathing_fraction(mesh, b_model.shapes[i]) >= 0.95) {
-      ++breathing;
-      EXPECT_NEAR(b_model.frequency_hz(i) / f_b, 1.0, 0.01);
-    }
-  EXPECT_EQ(breathing, 1);
+  // Exactly one breathing mode in its band, within 1 %.
+  ASSERT_EQ(s.breathing_hz.size(), 1u);
+  EXPECT_NEAR(s.breathing_hz[0] / s.breathing_exact_hz, 1.0, 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(Meshes, FreeSphericalShell,
@@ -133,34 +84,13 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_HardThickness, FreeSphericalShell,
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(FreePlate, SquarePlateFirstFiveElasticModes) {
-  // formulas.md §4.3, a/b = 1, ν = 0.3: λ² = 13.468, 19.596, 24.270, 34.801, 34.801.
-  const double a = 0.2;
-  const Material mat = steel(1e-3, 0.3);
-  MeshSize size;
-  size.triangles = 6000;
-  const TriMesh mesh = make_plate(a, a, size);
-  EigenSolveOptions so;
-  so.num_modes = 5;
-  const ModalModel model = solve(mesh, mat, false, so);
-  EXPECT_EQ(model.rigid_modes_removed, 6);
-  const double lambda2[5] = {13.468, 19.596, 24.270, 34.801, 34.801};
-  for (int i = 0; i < 5; ++i)
-    EXPECT_NEAR(model.frequency_hz(i) / plate_frequency_hz(lambda2[i], a, mat), 1.0, 0.02) << "mode " << i;
+  const PlateCheck p = check_square_plate(6000);
+  EXPECT_LE(p.max_relative_error, 0.02);
 }
 
 TEST(FreePlate, CircularPlateModes) {
-  // formulas.md §4.2, ν = 0.3: (2,0) ×2 at λ² = 5.3583, (0,1) at 9.0031, (3,0) ×2 at 12.439.
-  const double radius = 0.1;
-  const Material mat = steel(1e-3, 0.3);
-  MeshSize size;
-  size.triangles = 6000;
-  const TriMesh mesh = make_disc(radius, size);
-  EigenSolveOptions so;
-  so.num_modes = 5;
-  const ModalModel model = solve(mesh, mat, false, so);
-  const double lambda2[5] = {5.3583, 5.3583, 9.0031, 12.439, 12.439};
-  for (int i = 0; i < 5; ++i)
-    EXPECT_NEAR(model.frequency_hz(i) / plate_frequency_hz(lambda2[i], radius, mat), 1.0, 0.02) << "mode " << i;
+  const PlateCheck p = check_circular_plate(6000);
+  EXPECT_LE(p.max_relative_error, 0.02);
 }
 
 TEST(ShellModes, FrequenciesScaleWithSqrtEOverRho) {
@@ -189,5 +119,41 @@ TEST(ShellModes, DisconnectedBodyHasSixRigidModesPerPiece) {
   EXPECT_EQ(model.rigid_modes_removed, 12);
 }
 
+}  // namespace
+}  // namespace shellsound
+
+namespace shellsound {
+namespace {
+TEST(ShellModes, CircularPlateConvergesAtSecondOrder) {
+  // Against the exact Kirchhoff frequencies, over two halvings of the edge length: the summed
+  // relative error of the first five modes falls as h² (CST membrane + Morley-type bending).
+  std::vector<double> errors;
+  for (int triangles : {1000, 4000, 16000}) {
+    const PlateCheck p = check_circular_plate(triangles);
+    double e = 0;
+    for (size_t i = 0; i < p.exact_hz.size(); ++i) e += std::abs(p.computed_hz[i] / p.exact_hz[i] - 1);
+    errors.push_back(e);
+  }
+  for (int k = 0; k < 2; ++k) {
+    const double order = std::log2(errors[k] / errors[k + 1]);  // h halves with 4x the triangles
+    EXPECT_GT(order, 1.6) << "refinement " << k;
+    EXPECT_LT(order, 2.6) << "refinement " << k;
+  }
+}
+
+TEST(ShellModes, DefaultCanConvergenceTable) {
+  // The default can over two halvings of the edge length (a coarse `shellsound validate
+  // convergence`): every mode's change shrinks with refinement. The observed orders are
+  // reported, not asserted: modes that bend the welded bottom edge converge at first order
+  // (the discrete crease is a joint of stiffness ~ D/h), the others at 1.5-1.8 here.
+  const ConvergenceStudy s = run_can_convergence({0.016, 0.008, 0.004}, 10);
+  ASSERT_EQ(s.mode_order.size(), 10u);
+  for (int i = 0; i < 10; ++i) {
+    const double d1 = std::abs(s.levels[1].frequencies_hz[i] - s.levels[0].frequencies_hz[i]);
+    const double d2 = std::abs(s.levels[2].frequencies_hz[i] - s.levels[1].frequencies_hz[i]);
+    EXPECT_LT(d2, 0.7 * d1) << "mode " << i;
+    EXPECT_GT(s.mode_order[i], 0.5) << "mode " << i;
+  }
+}
 }  // namespace
 }  // namespace shellsound

@@ -1,0 +1,168 @@
+#include "validation/shell_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "common/log.h"
+#include "meshes/generators.h"
+#include "modal/shell_modes.h"
+#include "validation/shell_references.h"
+
+namespace shellsound {
+namespace {
+
+ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so) {
+  ShellModesOptions opt;
+  opt.solve = so;
+  opt.solve.progress = false;
+  return compute_shell_modes(mesh, mat, closed, opt);
+}
+
+double max_mass_orthonormality_error(const ModalModel& model) {
+  const Eigen::VectorXd area = vertex_areas(model.mesh);
+  const double rho_h = model.material.density * model.material.thickness;
+  Eigen::MatrixXd Phi(3 * model.mesh.num_vertices(), model.num_modes());
+  Eigen::VectorXd w(3 * model.mesh.num_vertices());
+  for (int i = 0; i < model.num_modes(); ++i)
+    for (int v = 0; v < model.mesh.num_vertices(); ++v)
+      for (int c = 0; c < 3; ++c) Phi(3 * v + c, i) = model.shapes[i](v, c), w[3 * v + c] = rho_h * area[v];
+  const Eigen::MatrixXd G = Phi.transpose() * w.asDiagonal() * Phi;
+  return (G - Eigen::MatrixXd::Identity(G.rows(), G.cols())).cwiseAbs().maxCoeff();
+}
+
+Material steel_nu(double nu, double thickness) {
+  Material m = load_material("steel");
+  m.poisson_ratio = nu;
+  m.thickness = thickness;
+  return m;
+}
+
+PlateCheck check_plate(const std::string& name, const TriMesh& mesh, const Material& mat, double length,
+                       const std::vector<double>& lambda2) {
+  EigenSolveOptions so;
+  so.num_modes = int(lambda2.size());
+  const ModalModel model = solve(mesh, mat, false, so);
+  PlateCheck c;
+  c.name = name;
+  c.triangles = mesh.num_triangles();
+  for (size_t i = 0; i < lambda2.size(); ++i) {
+    c.exact_hz.push_back(plate_frequency_hz(lambda2[i], length, mat));
+    c.computed_hz.push_back(model.frequency_hz(int(i)));
+    c.max_relative_error = std::max(c.max_relative_error, std::abs(c.computed_hz[i] / c.exact_hz[i] - 1));
+  }
+  return c;
+}
+
+}  // namespace
+
+SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat) {
+  const double t0 = wall_seconds();
+  SphereCheck out;
+  out.triangles = mesh.num_triangles();
+  // Lower branch n = 2..8: 77 modes, with room for interleaved torsional ones.
+  EigenSolveOptions so;
+  so.num_modes = 100;
+  const ModalModel model = solve(mesh, mat, true, so);
+  out.rigid_modes_removed = model.rigid_modes_removed;
+  out.max_residual = model.residuals.maxCoeff();
+  out.max_orthonormality_error = max_mass_orthonormality_error(model);
+  std::vector<std::vector<double>> fractions(model.num_modes());
+  for (int i = 0; i < model.num_modes(); ++i) fractions[i] = radial_degree_fractions(mesh, model.shapes[i], 12);
+  for (int n = 2; n <= 8; ++n) {
+    MultipletCheck mc;
+    mc.degree = n;
+    mc.exact_hz = sphere_lower_branch_hz(n, R, mat);
+    double lo = 1e300, hi = 0;
+    for (int i = 0; i < model.num_modes(); ++i)
+      if (fractions[i][n] >= 0.99) {
+        const double f = model.frequency_hz(i);
+        mc.members.push_back(i);
+        mc.frequencies_hz.push_back(f);
+        mc.max_relative_error = std::max(mc.max_relative_error, std::abs(f / mc.exact_hz - 1));
+        lo = std::min(lo, f), hi = std::max(hi, f);
+      }
+    mc.spread = mc.members.empty() ? 0 : (hi - lo) / lo;
+    out.lower_branch.push_back(mc);
+  }
+  // Torsional n = 2, by a shift inside its band. Each exact torsional shape must lie in the
+  // band's modes at its frequency; on unstructured meshes the multiplet hybridizes with
+  // lower-branch modes of nearly the same frequency, so the match is by subspace.
+  out.torsional_exact_hz = sphere_torsional_hz(2, R, mat);
+  EigenSolveOptions band;
+  band.band_lo_hz = 0.97 * out.torsional_exact_hz;
+  band.band_hi_hz = 1.03 * out.torsional_exact_hz;
+  const ModalModel t_model = solve(mesh, mat, true, band);
+  const Eigen::MatrixXd fields = torsional2_fields(mesh);
+  for (int k = 0; k < 5; ++k) {
+    const FieldMatch fm =
+        match_field(mesh, mat.density * mat.thickness, t_model.shapes, t_model.eigenvalues, fields.col(k));
+    out.torsional_captured.push_back(fm.captured);
+    out.torsional_hz.push_back(fm.frequency_hz);
+  }
+  out.max_residual = std::max(out.max_residual, t_model.residuals.maxCoeff());
+  // The breathing mode, hundreds of modes up, by a shift inside its band, identified by shape.
+  out.breathing_exact_hz = sphere_breathing_hz(R, mat);
+  band.band_lo_hz = 0.985 * out.breathing_exact_hz;
+  band.band_hi_hz = 1.015 * out.breathing_exact_hz;
+  const ModalModel b_model = solve(mesh, mat, true, band);
+  for (int i = 0; i < b_model.num_modes(); ++i)
+    if (breathing_fraction(mesh, b_model.shapes[i]) >= 0.95) out.breathing_hz.push_back(b_model.frequency_hz(i));
+  out.max_residual = std::max(out.max_residual, b_model.residuals.maxCoeff());
+  out.seconds = wall_seconds() - t0;
+  return out;
+}
+
+PlateCheck check_square_plate(int triangles) {
+  const double a = 0.2;
+  MeshSize size;
+  size.triangles = triangles;
+  return check_plate("free square plate 0.2 m, 1 mm, nu 0.3 (formulas.md 4.3)", make_plate(a, a, size),
+                     steel_nu(0.3, 1e-3), a, {13.468, 19.596, 24.270, 34.801, 34.801});
+}
+
+PlateCheck check_circular_plate(int triangles) {
+  const double radius = 0.1;
+  MeshSize size;
+  size.triangles = triangles;
+  return check_plate("free circular plate r 0.1 m, 1 mm, nu 0.3 (formulas.md 4.2)", make_disc(radius, size),
+                     steel_nu(0.3, 1e-3), radius, {5.3583, 5.3583, 9.0031, 12.439, 12.439});
+}
+
+std::string shells_validation_markdown(const std::vector<std::pair<std::string, SphereCheck>>& spheres,
+                                       const std::vector<PlateCheck>& plates) {
+  std::ostringstream md;
+  md.precision(5);
+  md << "# Thin-shell modes against exact solutions\n\n";
+  for (const auto& [name, s] : spheres) {
+    md << "## Free spherical shell, " << name << " (" << s.triangles << " triangles, " << s.seconds << " s)\n\n"
+       << "Rigid modes removed: " << s.rigid_modes_removed << "; max backward error " << s.max_residual
+       << "; max |PhiT M Phi - I| " << s.max_orthonormality_error << ".\n\n"
+       << "| n | exact (Hz) | modes with >= 0.99 of u_r in degree n | computed (Hz) | max error | spread |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& m : s.lower_branch) {
+      md << "| " << m.degree << " | " << m.exact_hz << " | " << m.members.size() << " of " << 2 * m.degree + 1 << " |";
+      if (!m.frequencies_hz.empty())
+        md << " " << *std::min_element(m.frequencies_hz.begin(), m.frequencies_hz.end()) << " .. "
+           << *std::max_element(m.frequencies_hz.begin(), m.frequencies_hz.end());
+      md << " | " << m.max_relative_error * 100 << " % | " << m.spread * 100 << " % |\n";
+    }
+    md << "\nTorsional n = 2, exact " << s.torsional_exact_hz << " Hz; per exact field, fraction captured by the band's "
+       << "modes and its frequency there:";
+    for (size_t k = 0; k < s.torsional_hz.size(); ++k)
+      md << " " << s.torsional_captured[k] << " at " << s.torsional_hz[k] << " Hz;";
+    md << "\n\nBreathing mode, exact " << s.breathing_exact_hz << " Hz; found:";
+    for (double f : s.breathing_hz) md << " " << f << " Hz (" << (f / s.breathing_exact_hz - 1) * 100 << " %)";
+    md << "\n\n";
+  }
+  for (const auto& p : plates) {
+    md << "## " << p.name << ", " << p.triangles << " triangles\n\n| mode | exact (Hz) | computed (Hz) | error |\n|---|---|---|---|\n";
+    for (size_t i = 0; i < p.exact_hz.size(); ++i)
+      md << "| " << i << " | " << p.exact_hz[i] << " | " << p.computed_hz[i] << " | "
+         << (p.computed_hz[i] / p.exact_hz[i] - 1) * 100 << " % |\n";
+    md << "\n";
+  }
+  return md.str();
+}
+
+}  // namespace shellsound
