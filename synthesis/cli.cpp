@@ -230,6 +230,7 @@ struct ValidateArgs {
   std::vector<double> edge_lengths = {0.008, 0.004, 0.002};
   int modes = 10;
   double junction_refinement = 0.25;
+  double thickness_over_radius = 0.01;
 };
 
 void write_text(const std::string& path, const std::string& text) {
@@ -248,6 +249,8 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("-o,--output", v.out_dir, "report directory")->required();
   cmd->add_option("--edge-lengths", v.edge_lengths, "convergence: edge lengths (m), each half the previous");
   cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
+  cmd->add_option("--h-over-r", v.thickness_over_radius, "shells: sphere thickness over radius")
+      ->capture_default_str();
   cmd->add_option("--junction-refinement", v.junction_refinement,
                   "convergence: edge length at the can's bottom edge, as a fraction (1 = uniform)")
       ->capture_default_str();
@@ -257,12 +260,13 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
     if (v.study == "shells") {
       const double R = 0.1;
       Material steel = load_material("steel");
-      steel.thickness = 1e-3;
+      steel.thickness = v.thickness_over_radius * R;
       MeshSize size;
       size.triangles = 10000;
       std::vector<std::pair<std::string, SphereCheck>> spheres;
-      spheres.emplace_back("icosphere, R 0.1 m, h 1 mm", check_free_sphere(make_icosphere(R, 4), R, steel));
-      spheres.emplace_back("gmsh frontal mesh, R 0.1 m, h 1 mm", check_free_sphere(make_sphere(R, size), R, steel));
+      const std::string shell = "R 0.1 m, h " + std::to_string(steel.thickness * 1e3) + " mm";
+      spheres.emplace_back("icosphere, " + shell, check_free_sphere(make_icosphere(R, 4), R, steel));
+      spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel));
       md = shells_validation_markdown(spheres, {check_square_plate(6000), check_circular_plate(6000)});
     } else if (v.study == "convergence") {
       const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);
