@@ -55,7 +55,7 @@ void second_form_edge_values(const Vec3<S> x[3], const Vec3<S> d[3], S s[3]) {
 // triangles see the same director.
 template <class S>
 Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3<S>* flap, const S& phi,
-                         double sign) {
+                         double sign, double rest_offset = 0.0) {
   const Vec3<S>& a = x[(k + 1) % 3];
   const Vec3<S>& b = x[(k + 2) % 3];
   Vec3<S> m = n;
@@ -64,7 +64,8 @@ Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3
     m = normalized(n + n_flap);
   }
   const Vec3<S> t = normalized(b - a) * sign;
-  return m * cos_ad(phi) + cross(t, m) * sin_ad(phi);
+  const S angle = phi + rest_offset;
+  return m * cos_ad(angle) + cross(t, m) * sin_ad(angle);
 }
 
 }  // namespace
@@ -112,7 +113,22 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
       const V3 n = normalized(cross(x[1] - x[0], x[2] - x[0]));
       for (int k = 0; k < 3; ++k) {
         if (r.flap[k] >= 0) q[k] = row3(rest_.vertices, r.flap[k]);
-        d[k] = midedge_director<double>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, 0.0, r.edge_sign[k]);
+        r.rest_offset[k] = 0;
+        if (r.flap[k] >= 0) {
+          // Each face sees the shared director rotated back by ψ̄, the angle of its own rest
+          // normal from it about the edge (n = d cos ψ̄ + (t × d) sin ψ̄), so that every rest
+          // triangle is flat in its own frame (b̄ = 0) and the surface's curvature lives in the
+          // dihedral angles only. Without this, a crease's rest fold becomes a curvature of
+          // order θ/h inside its triangles, and stretching them couples into bending with an
+          // energy that grows as the mesh is refined: the default can's bottom-edge modes then
+          // came out 1-2 % soft at 20k triangles, converging at order 0.4-0.9; with it 0.2 %.
+          // On smooth shells both agree (sphere n = 2..8 within 0.01 %).
+          const V3 dk = midedge_director<double>(x, n, k, &q[k], 0.0, r.edge_sign[k]);
+          const V3 t = normalized(x[(k + 2) % 3] - x[(k + 1) % 3]) * r.edge_sign[k];
+          r.rest_offset[k] = std::atan2(dot(n, cross(t, dk)), dot(n, dk));
+        }
+        d[k] = midedge_director<double>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, 0.0, r.edge_sign[k],
+                                        r.rest_offset[k]);
       }
       second_form_edge_values<double>(x, d, r.s_bending);
     }
@@ -208,7 +224,8 @@ S ShellEnergy::triangle_bending(int t, const std::vector<S>& local) const {
   const Vec3<S> n = normalized(cross(x[1] - x[0], x[2] - x[0]));
   for (int k = 0; k < 3; ++k) {
     if (r.flap[k] >= 0) q[k] = position(r.flap[k], 9 + 3 * k);
-    d[k] = midedge_director<S>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, local[18 + k], r.edge_sign[k]);
+    d[k] = midedge_director<S>(x, n, k, r.flap[k] >= 0 ? &q[k] : nullptr, local[18 + k], r.edge_sign[k],
+                               r.rest_offset[k]);
   }
   S s[3];
   second_form_edge_values<S>(x, d, s);

@@ -12,7 +12,10 @@
 // the linear director field with d(m_j) = d_j has the derivative 2(d_{k+1} - d_{k+2}) along the
 // edge e_k, so b(e_k, e_k) = 2 e_k·(d_{k+1} - d_{k+2}) for the three edges, which fixes the 2×2
 // form. Each director is perpendicular to its edge: the normalized mean of the two face normals,
-// rotated about the edge by an angle φ_e that is an extra degree of freedom per edge. On a flat
+// rotated about the edge by an angle φ_e that is an extra degree of freedom per edge; each face
+// measures it relative to its own rest normal (rotated back by the rest half-dihedral angle), so
+// rest triangles are flat in their own frames and creases (the can's bottom edge) are rigid
+// folds rather than concentrated curvature. On a flat
 // plate this makes the bending part the Morley element (P2, vertex deflections plus mid-edge
 // normal slopes), which converges on unstructured meshes; without φ (directors fixed at the
 // mean normal) it would not. φ carries no mass and is condensed by the eigen-solve.
@@ -74,6 +77,7 @@ class ShellEnergy {
     int flap[3];               // vertex across edge k (opposite vertex k), -1 on the boundary
     int edge[3];               // global edge opposite vertex k
     double edge_sign[3];       // +1 when local e_k = x_{k+2} - x_{k+1} runs from edge.v0 to edge.v1
+    double rest_offset[3];     // ψ̄: this face's rest normal's angle from the shared director
   };
   struct RestHinge {
     int v[4];  // a, b (the edge), c (in the first triangle), d (in the second)
