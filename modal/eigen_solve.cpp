@@ -51,8 +51,20 @@ class ShiftSolveOp {
   // Lanczos runs on the M-orthogonal complement: an exactly degenerate cluster (the six rigid
   // modes) can then never be half-found.
   void set_deflation(const Eigen::MatrixXd* V, const Eigen::MatrixXd* MV) { V_ = V, MV_ = MV; }
+  // Progress on long solves: restarted Lanczos needs about 2-4 nev solves; say how far it is.
+  void report_progress_every(double seconds, int nev) {
+    progress_interval_ = seconds, progress_nev_ = nev, progress_start_ = progress_last_ = wall_seconds();
+  }
   void perform_op(const double* x_in, double* y_out) const {
     ++applications_;
+    if (progress_interval_ > 0) {
+      const double now = wall_seconds();
+      if (now - progress_last_ >= progress_interval_) {
+        progress_last_ = now;
+        spdlog::info("Lanczos: {} solves ({:.1f} nev), {:.1f} s elapsed; typically 2-4 nev solves in all",
+                     applications_, double(applications_) / progress_nev_, now - progress_start_);
+      }
+    }
     if (which_ == EigenSolveOptions::Factorization::cholmod) {
       cholmod_.solve(x_in, y_out);
     } else {
@@ -74,6 +86,9 @@ class ShiftSolveOp {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> eigen_ldlt_;
   long long nonzeros_ = 0;
   mutable int applications_ = 0;
+  double progress_interval_ = 0, progress_start_ = 0;
+  mutable double progress_last_ = 0;
+  int progress_nev_ = 1;
   const Eigen::MatrixXd* V_ = nullptr;
   const Eigen::MatrixXd* MV_ = nullptr;
 };
@@ -212,7 +227,10 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
     for (int i = 0; i < n; ++i) r[i] = normal(rng) * m[i];
     op.perform_op(r.data(), start.data());
     eigs.init(start.data());
-    if (opt.progress) spdlog::info("Lanczos: {} modes, basis {}, {} unknowns", count, ncv, n);
+    if (opt.progress) {
+      spdlog::info("Lanczos: {} modes, basis {}, {} unknowns", count, ncv, n);
+      op.report_progress_every(5.0, count);
+    }
     eigs.compute(Spectra::SortRule::LargestMagn, opt.max_iterations, opt.tolerance, Spectra::SortRule::LargestAlge);
     if (eigs.info() != Spectra::CompInfo::Successful)
       throw NumericalError("the eigen-solve did not converge (" + std::to_string(eigs.num_iterations()) +
