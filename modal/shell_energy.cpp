@@ -195,7 +195,7 @@ std::vector<int> ShellEnergy::element_dofs(int e) const {
 }
 
 template <class S>
-S ShellEnergy::triangle_membrane(int t, const Eigen::VectorXd&, const std::vector<S>& local) const {
+S ShellEnergy::triangle_membrane(int t, const std::vector<S>& local) const {
   const RestTriangle& r = triangles_[t];
   Vec3<S> x[3];
   for (int i = 0; i < 3; ++i) {
@@ -252,14 +252,13 @@ template <class S>
 S ShellEnergy::element_energy_local(int e, const std::vector<S>& local) const {
   const int T = rest_.num_triangles();
   if (e >= T) return hinge_bending<S>(e - T, local);
-  static const Eigen::VectorXd unused;
-  S w = triangle_membrane<S>(e, unused, local);
+  S w = triangle_membrane<S>(e, local);
   if (bending_ == BendingModel::midedge) w = w + triangle_bending<S>(e, local);
   return w;
 }
 
 template <class S>
-std::vector<S> ShellEnergy::gather(int, const Eigen::VectorXd& q, const std::vector<int>& dofs) const {
+std::vector<S> ShellEnergy::gather(const Eigen::VectorXd& q, const std::vector<int>& dofs) const {
   std::vector<S> local(dofs.size());
   for (size_t i = 0; i < dofs.size(); ++i) {
     const double value = dofs[i] >= 0 ? q[dofs[i]] : 0.0;
@@ -284,7 +283,7 @@ void with_local_size(size_t n, F&& body) {
 
 double ShellEnergy::element_energy(int e, const Eigen::VectorXd& q) const {
   const auto dofs = element_dofs(e);
-  return element_energy_local<double>(e, gather<double>(e, q, dofs));
+  return element_energy_local<double>(e, gather<double>(q, dofs));
 }
 
 Eigen::VectorXd ShellEnergy::element_gradient(int e, const Eigen::VectorXd& q) const {
@@ -292,7 +291,7 @@ Eigen::VectorXd ShellEnergy::element_gradient(int e, const Eigen::VectorXd& q) c
   Eigen::VectorXd g(dofs.size());
   with_local_size<Dual1>(dofs.size(), [&](auto tag) {
     using D = decltype(tag);
-    const D w = element_energy_local<D>(e, gather<D>(e, q, dofs));
+    const D w = element_energy_local<D>(e, gather<D>(q, dofs));
     g = w.g;
   });
   return g;
@@ -306,7 +305,7 @@ double ShellEnergy::energy(const Eigen::VectorXd& q) const {
 
 double ShellEnergy::membrane_energy(const Eigen::VectorXd& q) const {
   double w = 0;
-  for (int t = 0; t < rest_.num_triangles(); ++t) w += triangle_membrane<double>(t, q, gather<double>(t, q, triangle_dofs(t)));
+  for (int t = 0; t < rest_.num_triangles(); ++t) w += triangle_membrane<double>(t, gather<double>(q, triangle_dofs(t)));
   return w;
 }
 double ShellEnergy::bending_energy(const Eigen::VectorXd& q) const { return energy(q) - membrane_energy(q); }
@@ -328,7 +327,7 @@ Eigen::SparseMatrix<double> ShellEnergy::hessian(const Eigen::VectorXd& q) const
     const auto dofs = element_dofs(e);
     with_local_size<Dual2>(dofs.size(), [&](auto tag) {
       using D = decltype(tag);
-      const D w = element_energy_local<D>(e, gather<D>(e, q, dofs));
+      const D w = element_energy_local<D>(e, gather<D>(q, dofs));
       for (size_t i = 0; i < dofs.size(); ++i)
         for (size_t j = 0; j < dofs.size(); ++j)
           if (dofs[i] >= 0 && dofs[j] >= 0 && w.h(i, j) != 0.0) triplets.emplace_back(dofs[i], dofs[j], w.h(i, j));
@@ -340,9 +339,9 @@ Eigen::SparseMatrix<double> ShellEnergy::hessian(const Eigen::VectorXd& q) const
 }
 
 Eigen::SparseMatrix<double> ShellEnergy::rest_stiffness() const {
-  // At rest the strains vanish, so ∇²W = Jᵀ (∇²_s W) J with J the strain Jacobian: the same
-  // element energy evaluated with first-order duals on the strains... Simplest exact route:
-  // the Hessian at q = 0, symmetrized against roundoff in the strain-curvature terms.
+  // The Hessian at q = 0. The strains vanish there exactly (they are computed by the same
+  // operations as their rest values), so this is Σ Jᵀ (∇²_s W) J, symmetric and PSD; the
+  // symmetrization only removes roundoff.
   Eigen::SparseMatrix<double> H = hessian(Eigen::VectorXd::Zero(num_dofs()));
   Eigen::SparseMatrix<double> Ht = H.transpose();
   return 0.5 * (H + Ht);

@@ -83,13 +83,13 @@ class ShellEnergy {
     int v[4];  // a, b (the edge), c (in the first triangle), d (in the second)
     double theta, weight;  // rest angle; 3|ē|²/(Ā1+Ā2)
   };
-  template <class S> S triangle_membrane(int t, const Eigen::VectorXd& q, const std::vector<S>& local) const;
+  template <class S> S triangle_membrane(int t, const std::vector<S>& local) const;
   template <class S> S triangle_bending(int t, const std::vector<S>& local) const;
   template <class S> S hinge_bending(int h, const std::vector<S>& local) const;
   std::vector<int> triangle_dofs(int t) const;  // 21 slots: 3 vertices, 3 flaps, 3 edge angles
   std::vector<int> hinge_dofs(int h) const;     // 12 slots
   template <class S> S element_energy_local(int e, const std::vector<S>& local) const;
-  template <class S> std::vector<S> gather(int e, const Eigen::VectorXd& q, const std::vector<int>& dofs) const;
+  template <class S> std::vector<S> gather(const Eigen::VectorXd& q, const std::vector<int>& dofs) const;
 
   TriMesh rest_;
   EdgeTopology topology_;
