@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   const double t0 = wall_seconds();
   const Eigen::SparseMatrix<double> K = energy.rest_stiffness();
   const double assembly = wall_seconds() - t0;
-  const Eigen::VectorXd m = energy.lumped_mass();
+  const Eigen::SparseMatrix<double> m = energy.mass_matrix(MassModel::lumped);
   const Eigen::MatrixXd rigid = energy.rigid_motions();
   std::printf("bowl: %d triangles, %d unknowns, %d modes; assembly %.2f s; load %s\n", bowl.num_triangles(),
               energy.num_dofs(), modes, assembly, loadavg().c_str());

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <map>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -172,21 +173,71 @@ void keep_faces(const std::function<bool(int tag, const std::string& type)>& kee
 
 }  // namespace
 
+namespace {
+// Icosahedron: the 12 cyclic permutations of (0, ±1, ±φ) (unnormalized), faces listed
+// counter-clockwise seen from outside.
+void icosahedron(std::vector<Eigen::Vector3d>& v, std::vector<std::array<int, 3>>& f) {
+  const double phi = (1 + std::sqrt(5.0)) / 2;
+  v = {{-1, phi, 0}, {1, phi, 0},  {-1, -phi, 0}, {1, -phi, 0}, {0, -1, phi}, {0, 1, phi},
+       {0, -1, -phi}, {0, 1, -phi}, {phi, 0, -1}, {phi, 0, 1},  {-phi, 0, -1}, {-phi, 0, 1}};
+  f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9},  {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6},  {3, 6, 8},
+       {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+}
+
+TriMesh scaled_mesh(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& f, double radius) {
+  TriMesh mesh;
+  mesh.vertices.resize(Eigen::Index(v.size()), 3);
+  for (size_t k = 0; k < v.size(); ++k) mesh.vertices.row(Eigen::Index(k)) = radius * v[k].normalized().transpose();
+  mesh.triangles.resize(Eigen::Index(f.size()), 3);
+  for (size_t k = 0; k < f.size(); ++k) mesh.triangles.row(Eigen::Index(k)) << f[k][0], f[k][1], f[k][2];
+  return mesh;
+}
+}  // namespace
+
+TriMesh make_geodesic_sphere(double radius, int frequency) {
+  require_positive(radius, "geodesic sphere", "radius");
+  require(frequency >= 1 && frequency <= 500,
+          "geodesic sphere: frequency must be 1..500 (got " + std::to_string(frequency) + ")",
+          "20 k^2 triangles: k = 31 gives 19220");
+  std::vector<Eigen::Vector3d> corner, v;
+  std::vector<std::array<int, 3>> faces, f;
+  icosahedron(corner, faces);
+  // Each face's barycentric grid point (k - i - j, i, j)/k; points on shared edges and corners
+  // are keyed by their nonzero (corner, weight) pairs, so neighbouring faces share them exactly.
+  std::map<std::vector<std::pair<int, int>>, int> index;
+  const int k = frequency;
+  for (const auto& face : faces) {
+    auto point = [&](int i, int j) {
+      std::vector<std::pair<int, int>> key;
+      const int w[3] = {k - i - j, i, j};
+      for (int c = 0; c < 3; ++c)
+        if (w[c] > 0) key.emplace_back(face[c], w[c]);
+      std::sort(key.begin(), key.end());
+      const auto it = index.find(key);
+      if (it != index.end()) return it->second;
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      for (const auto& [c, wc] : key) p += double(wc) / k * corner[size_t(c)];
+      v.push_back(p);
+      return index[key] = int(v.size()) - 1;
+    };
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        f.push_back({point(i, j), point(i + 1, j), point(i, j + 1)});
+        if (i + j < k - 1) f.push_back({point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)});
+      }
+  }
+  return scaled_mesh(v, f, radius);
+}
+
 TriMesh make_icosphere(double radius, int subdivisions) {
   require_positive(radius, "icosphere", "radius");
   require(subdivisions >= 0 && subdivisions <= 9,
           "icosphere: subdivisions must be 0..9 (got " + std::to_string(subdivisions) + ")",
           "use at most 9 (20 * 4^9 = 5.2M triangles)");
-  // Icosahedron: the 12 cyclic permutations of (0, ±1, ±φ), faces listed counter-clockwise
-  // seen from outside.
-  const double phi = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Eigen::Vector3d> v = {{-1, phi, 0}, {1, phi, 0},  {-1, -phi, 0}, {1, -phi, 0},
-                                    {0, -1, phi}, {0, 1, phi},  {0, -1, -phi}, {0, 1, -phi},
-                                    {phi, 0, -1}, {phi, 0, 1},  {-phi, 0, -1}, {-phi, 0, 1}};
-  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::array<int, 3>> f;
+  icosahedron(v, f);
   for (auto& p : v) p.normalize();
   for (int s = 0; s < subdivisions; ++s) {
     // Split every triangle in four through its edge midpoints, shared between neighbours.
@@ -209,13 +260,7 @@ TriMesh make_icosphere(double radius, int subdivisions) {
     }
     f.swap(next);
   }
-  TriMesh mesh;
-  mesh.vertices.resize(Eigen::Index(v.size()), 3);
-  for (size_t k = 0; k < v.size(); ++k) mesh.vertices.row(Eigen::Index(k)) = radius * v[k].transpose();
-  mesh.triangles.resize(Eigen::Index(f.size()), 3);
-  for (size_t k = 0; k < f.size(); ++k)
-    mesh.triangles.row(Eigen::Index(k)) << f[k][0], f[k][1], f[k][2];
-  return mesh;
+  return scaled_mesh(v, f, radius);
 }
 
 TriMesh make_sphere(double radius, const MeshSize& size) {

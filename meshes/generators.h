@@ -19,6 +19,8 @@ struct MeshSize {
 };
 
 TriMesh make_icosphere(double radius, int subdivisions);              // 20 * 4^s triangles
+// Class-I geodesic sphere: each icosahedron face split into k² triangles, projected; 20 k².
+TriMesh make_geodesic_sphere(double radius, int frequency);
 TriMesh make_sphere(double radius, const MeshSize& size);             // closed
 TriMesh make_plate(double a, double b, const MeshSize& size);         // a (x) by b (y), z = 0
 TriMesh make_disc(double radius, const MeshSize& size);               // z = 0

@@ -18,9 +18,9 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-Eigen::SparseMatrix<double> shifted(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& m, double sigma) {
-  Eigen::SparseMatrix<double> A = K;
-  for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) -= sigma * m[i];
+Eigen::SparseMatrix<double> shifted(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M,
+                                    double sigma) {
+  Eigen::SparseMatrix<double> A = K - sigma * M;
   A.makeCompressed();
   return A;
 }
@@ -29,7 +29,7 @@ Eigen::SparseMatrix<double> shifted(const Eigen::SparseMatrix<double>& K, const 
 class ShiftSolveOp {
  public:
   using Scalar = double;
-  ShiftSolveOp(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& m, double sigma,
+  ShiftSolveOp(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& m, double sigma,
                EigenSolveOptions::Factorization which, bool indefinite)
       : n_(K.rows()), which_(which),
         cholmod_(indefinite ? CholmodFactor::Kind::simplicial_ldlt : CholmodFactor::Kind::supernodal_llt) {
@@ -94,17 +94,18 @@ class ShiftSolveOp {
 };
 
 // M-orthonormalizes the columns of X against the M-orthonormal V and among themselves
-// (twice-applied modified Gram-Schmidt); drops columns that are dependent to 1e-8.
-Eigen::MatrixXd m_orthonormalize(const Eigen::MatrixXd& X, const Eigen::VectorXd& m, const Eigen::MatrixXd& V) {
+// (classical Gram-Schmidt applied twice); drops columns that are dependent to 1e-8.
+Eigen::MatrixXd m_orthonormalize(const Eigen::MatrixXd& X, const Eigen::SparseMatrix<double>& M,
+                                 const Eigen::MatrixXd& V) {
   Eigen::MatrixXd Q(X.rows(), 0);
   for (int j = 0; j < X.cols(); ++j) {
     Eigen::VectorXd x = X.col(j);
-    const double norm0 = std::sqrt(x.dot(m.cwiseProduct(x)));
-    for (int pass = 0; pass < 2; ++pass) {
-      if (V.cols() > 0) x -= V * (V.transpose() * m.cwiseProduct(x));
-      for (int k = 0; k < Q.cols(); ++k) x -= Q.col(k) * Q.col(k).dot(m.cwiseProduct(x));
+    const double norm0 = std::sqrt(x.dot(M * x));
+    for (int pass = 0; pass < 2; ++pass) {  // classical Gram-Schmidt, twice (CGS2)
+      if (V.cols() > 0) x -= V * (V.transpose() * (M * x));
+      if (Q.cols() > 0) x -= Q * (Q.transpose() * (M * x));
     }
-    const double norm = std::sqrt(x.dot(m.cwiseProduct(x)));
+    const double norm = std::sqrt(x.dot(M * x));
     if (norm > 1e-8 * norm0) {
       Q.conservativeResize(Eigen::NoChange, Q.cols() + 1);
       Q.col(Q.cols() - 1) = x / norm;
@@ -113,19 +114,19 @@ Eigen::MatrixXd m_orthonormalize(const Eigen::MatrixXd& X, const Eigen::VectorXd
   return Q;
 }
 
-// y = M x for the diagonal (lumped) mass.
-class DiagonalMassOp {
+// y = M x (lumped or consistent mass).
+class MassOp {
  public:
   using Scalar = double;
-  explicit DiagonalMassOp(const Eigen::VectorXd& m) : m_(m) {}
-  Eigen::Index rows() const { return m_.size(); }
-  Eigen::Index cols() const { return m_.size(); }
+  explicit MassOp(const Eigen::SparseMatrix<double>& M) : M_(M) {}
+  Eigen::Index rows() const { return M_.rows(); }
+  Eigen::Index cols() const { return M_.cols(); }
   void perform_op(const double* x_in, double* y_out) const {
-    Eigen::Map<Eigen::VectorXd>(y_out, m_.size()) = m_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x_in, m_.size()));
+    Eigen::Map<Eigen::VectorXd>(y_out, M_.rows()) = M_ * Eigen::Map<const Eigen::VectorXd>(x_in, M_.cols());
   }
 
  private:
-  const Eigen::VectorXd& m_;
+  const Eigen::SparseMatrix<double>& M_;
 };
 
 double matrix_one_norm(const Eigen::SparseMatrix<double>& A) {
@@ -140,7 +141,8 @@ double matrix_one_norm(const Eigen::SparseMatrix<double>& A) {
 
 }  // namespace
 
-int count_eigenvalues_below(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& m, double lambda) {
+int count_eigenvalues_below(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& m,
+                            double lambda) {
   CholmodFactor ldlt(CholmodFactor::Kind::simplicial_ldlt);
   ldlt.factor(shifted(K, m, lambda));
   // Massless coordinates (edge angles) add positive pivots only: the Schur complement onto the
@@ -148,7 +150,7 @@ int count_eigenvalues_below(const Eigen::SparseMatrix<double>& K, const Eigen::V
   return ldlt.negative_pivots();
 }
 
-EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& m,
+EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& m,
                                          const Eigen::MatrixXd& rigid, const EigenSolveOptions& opt) {
   const double t_start = wall_seconds();
   EigenSolveResult result;
@@ -164,8 +166,9 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
   // is about the largest eigenvalue; 1e-6 of it keeps K - σM well conditioned (cond ≲ 1e6)
   // while rigid and low elastic modes stay separated in 1/(λ - σ).
   double diag_k = 0, diag_m = 0;
+  const Eigen::VectorXd m_diag = m.diagonal();
   for (int i = 0; i < n; ++i)
-    if (m[i] > 0) diag_k += K.coeff(i, i), diag_m += m[i];
+    if (m_diag[i] > 0) diag_k += K.coeff(i, i), diag_m += m_diag[i];
   const double lambda_scale = diag_k / diag_m;
 
   // The rigid motions, M-orthonormalized, are deflated (not searched for) below the spectrum.
@@ -209,22 +212,23 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
   ShiftSolveOp op(K, m, sigma, opt.factorization, indefinite);
   result.factor_seconds = wall_seconds() - t_factor;
   result.factor_nonzeros = op.nonzeros();
-  DiagonalMassOp mass_op(m);
+  MassOp mass_op(m);
   std::mt19937_64 rng(opt.seed);
   std::normal_distribution<double> normal;
 
   // One Lanczos run for `count` modes on the complement of `deflate`; returns M-orthonormal
   // Ritz vectors with their Rayleigh-Ritz eigenvalues, ascending.
   auto lanczos = [&](int count, const Eigen::MatrixXd& deflate, Eigen::VectorXd& lambda, Eigen::MatrixXd& phi) {
-    const Eigen::MatrixXd Mdeflate = m.asDiagonal() * deflate;
+    const Eigen::MatrixXd Mdeflate = m * deflate;
     op.set_deflation(&deflate, &Mdeflate);
     const int ncv = std::min(n - int(deflate.cols()), opt.ncv > 0 ? opt.ncv : std::max(2 * count + 1, count + 20));
-    Spectra::SymGEigsShiftSolver<ShiftSolveOp, DiagonalMassOp, Spectra::GEigsMode::ShiftInvert> eigs(
+    Spectra::SymGEigsShiftSolver<ShiftSolveOp, MassOp, Spectra::GEigsMode::ShiftInvert> eigs(
         op, mass_op, count, ncv, sigma);
     // Start inside the range of the (deflated) operator, so that massless coordinates carry no
     // component of the infinite eigenvalues; seeded for reproducibility.
     Eigen::VectorXd r(n), start(n);
-    for (int i = 0; i < n; ++i) r[i] = normal(rng) * m[i];
+    for (int i = 0; i < n; ++i) r[i] = normal(rng);
+    r = m * r;
     op.perform_op(r.data(), start.data());
     eigs.init(start.data());
     if (opt.progress) {
@@ -239,7 +243,7 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
     // Rayleigh-Ritz on the converged space: degenerate multiplets exactly M-orthonormal, K
     // diagonal on them (Spectra's vectors are orthonormal to ~1e-13 already).
     const Eigen::MatrixXd A = phi.transpose() * (K * phi);
-    const Eigen::MatrixXd B = phi.transpose() * (m.asDiagonal() * phi);
+    const Eigen::MatrixXd B = phi.transpose() * (m * phi);
     Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> rr(0.5 * (A + A.transpose()), 0.5 * (B + B.transpose()));
     lambda = rr.eigenvalues();
     phi = phi * rr.eigenvectors();
@@ -332,12 +336,12 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
   result.eigenvalues.resize(r_count);
   result.vectors.resize(n, r_count);
   result.residuals.resize(r_count);
-  const double k_norm = matrix_one_norm(K), m_norm = m.cwiseAbs().maxCoeff();
+  const double k_norm = matrix_one_norm(K), m_norm = matrix_one_norm(m);
   for (int j = 0; j < r_count; ++j) {
     const int i = keep[j];
     result.eigenvalues[j] = lambda[i];
     result.vectors.col(j) = phi.col(i);
-    const Eigen::VectorXd res = K * phi.col(i) - lambda[i] * m.cwiseProduct(phi.col(i));
+    const Eigen::VectorXd res = K * phi.col(i) - lambda[i] * (m * phi.col(i));
     result.residuals[j] = res.norm() / ((k_norm + std::abs(lambda[i]) * m_norm) * phi.col(i).norm());
   }
   result.total_seconds = wall_seconds() - t_start;

@@ -41,13 +41,14 @@ struct EigenSolveResult {
   std::vector<std::string> warnings;
 };
 
-// K: stiffness (symmetric, PSD), mass_diagonal: lumped mass (≥ 0), rigid_motions: columns that
+// K: stiffness (symmetric, PSD), M: mass (symmetric PSD, lumped or consistent; zero rows for
+// massless coordinates), rigid_motions: columns that
 // span the rigid motions (6 per connected piece; empty for constrained bodies). They are deflated
 // and counted, and checked to cost no energy.
-EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& mass_diagonal,
+EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M,
                                          const Eigen::MatrixXd& rigid_motions, const EigenSolveOptions& options);
 
 // Number of eigenvalues of K φ = λ M φ below λ (inertia of K - λM by LDLᵀ).
-int count_eigenvalues_below(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& mass_diagonal, double lambda);
+int count_eigenvalues_below(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double lambda);
 
 }  // namespace shellsound

@@ -76,6 +76,7 @@ void write_modal_model(const ModalModel& m, const std::string& path) {
     f.set_attr("/", "rigid_modes_removed", (long long)m.rigid_modes_removed);
     if (!shell) f.set_attr("/", "fe_degree", (long long)m.fe_degree);
     if (shell && !m.bending_model.empty()) f.set_attr("/", "bending_model", m.bending_model);
+    if (shell && !m.mass_model.empty()) f.set_attr("/", "mass_model", m.mass_model);
 
     f.write("/mesh/vertices", h5::RowMatrixXd(m.mesh.vertices));
     f.write("/mesh/triangles", h5::RowMatrixXl(m.mesh.triangles.cast<long long>()));
@@ -280,6 +281,7 @@ ModalModel read_modal_model(const std::string& path) {
     m.fe_degree = int(degree);
   }
   if (shell && in.has_attr("/", "bending_model")) m.bending_model = in.attr_string("/", "bending_model");
+  if (shell && in.has_attr("/", "mass_model")) m.mass_model = in.attr_string("/", "mass_model");
 
   // ---- mesh ----
   const auto vshape = in.dataset_shape("/mesh/vertices", H5T_FLOAT);

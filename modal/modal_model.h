@@ -18,6 +18,7 @@ struct ModalModel {
   int rigid_modes_removed = 0;
   int fe_degree = 0;                 // solids only
   std::string bending_model;         // shells: "midedge" (default) or "hinge"
+  std::string mass_model;            // shells: "lumped" (default), "consistent" or "averaged"
   Eigen::VectorXd eigenvalues;       // lambda_i = omega_i^2, [r]
   Eigen::VectorXd residuals;         // backward error per mode, [r]
   // shapes[i] is mode i's displacement, [N,3] row-major, mass-normalized (phi^T M phi = 1).

@@ -19,6 +19,16 @@ BendingModel parse_bending_model(const std::string& s) {
 }
 std::string to_string(BendingModel b) { return b == BendingModel::midedge ? "midedge" : "hinge"; }
 
+MassModel parse_mass_model(const std::string& s) {
+  if (s == "lumped") return MassModel::lumped;
+  if (s == "consistent") return MassModel::consistent;
+  if (s == "averaged") return MassModel::averaged;
+  throw InputError("unknown mass model '" + s + "'", "use lumped (default), consistent or averaged");
+}
+std::string to_string(MassModel m) {
+  return m == MassModel::lumped ? "lumped" : m == MassModel::consistent ? "consistent" : "averaged";
+}
+
 namespace {
 
 using V3 = Vec3<double>;
@@ -354,6 +364,27 @@ Eigen::VectorXd ShellEnergy::lumped_mass() const {
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < 3; ++c) m[3 * rest_.triangles(t, i) + c] += rho_h * triangles_[t].area / 3.0;
   return m;
+}
+
+Eigen::SparseMatrix<double> ShellEnergy::mass_matrix(MassModel model) const {
+  // Consistent P1 triangle mass ρhĀ/12 (1 + δ_ij); lumped is its row sum ρhĀ/3 on the diagonal.
+  const double consistent_weight = model == MassModel::lumped ? 0.0 : model == MassModel::consistent ? 1.0 : 0.5;
+  const double rho_h = material_.density * material_.thickness;
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (int t = 0; t < rest_.num_triangles(); ++t) {
+    const double m = rho_h * triangles_[t].area / 12.0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const double value =
+            consistent_weight * m * (i == j ? 2.0 : 1.0) + (1 - consistent_weight) * (i == j ? 4.0 * m : 0.0);
+        if (value == 0) continue;
+        for (int c = 0; c < 3; ++c)
+          triplets.emplace_back(3 * rest_.triangles(t, i) + c, 3 * rest_.triangles(t, j) + c, value);
+      }
+  }
+  Eigen::SparseMatrix<double> M(num_dofs(), num_dofs());
+  M.setFromTriplets(triplets.begin(), triplets.end());
+  return M;
 }
 
 Eigen::MatrixXd ShellEnergy::rigid_motions() const {

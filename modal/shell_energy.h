@@ -37,6 +37,14 @@ enum class BendingModel { midedge, hinge };
 BendingModel parse_bending_model(const std::string& s);  // "midedge" | "hinge"
 std::string to_string(BendingModel b);
 
+// Lumped: ρhĀ/3 to each vertex of a triangle. Consistent: the P1 mass ρhĀ/12 (1 + δ_ij).
+// Lumping lowers the frequencies of under-resolved, mesh-scale modes (on very thin spheres they
+// drop below resolved ones), the consistent mass raises them; "averaged" is their mean, whose
+// leading dispersion errors cancel for linear elements.
+enum class MassModel { lumped, consistent, averaged };
+MassModel parse_mass_model(const std::string& s);  // "lumped" | "consistent" | "averaged"
+std::string to_string(MassModel m);
+
 class ShellEnergy {
  public:
   ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending = BendingModel::midedge);
@@ -56,6 +64,8 @@ class ShellEnergy {
   Eigen::SparseMatrix<double> rest_stiffness() const;
   // Lumped mass per generalized coordinate: ρ h Ā_T / 3 to each vertex of T (three dofs), 0 for φ.
   Eigen::VectorXd lumped_mass() const;
+  // The mass matrix in q-space (zero rows and columns for the edge angles).
+  Eigen::SparseMatrix<double> mass_matrix(MassModel model) const;
   // The rigid motions (3 translations, 3 infinitesimal rotations about the centroid) of each
   // connected piece, as columns in q-space (φ = 0: the energy is frame-invariant).
   Eigen::MatrixXd rigid_motions() const;

@@ -9,7 +9,7 @@ ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bo
   const double t0 = wall_seconds();
   const ShellEnergy energy(mesh, material, options.bending);
   const Eigen::SparseMatrix<double> K = energy.rest_stiffness();
-  const Eigen::VectorXd m = energy.lumped_mass();
+  const Eigen::SparseMatrix<double> m = energy.mass_matrix(options.mass);
   const double assembly_seconds = wall_seconds() - t0;
   spdlog::info("shell model: {} vertices, {} triangles, {} unknowns, {} bending; assembled in {:.2f} s",
                mesh.num_vertices(), mesh.num_triangles(), energy.num_dofs(), to_string(options.bending),
@@ -23,6 +23,7 @@ ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bo
   model.kind = "shell";
   model.closed = closed;
   model.bending_model = to_string(options.bending);
+  model.mass_model = to_string(options.mass);
   model.rigid_modes_removed = solved.rigid_modes_removed;
   model.eigenvalues = solved.eigenvalues;
   model.residuals = solved.residuals;

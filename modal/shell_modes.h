@@ -9,6 +9,7 @@ namespace shellsound {
 
 struct ShellModesOptions {
   BendingModel bending = BendingModel::midedge;
+  MassModel mass = MassModel::lumped;
   EigenSolveOptions solve;
 };
 

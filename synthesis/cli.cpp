@@ -26,7 +26,7 @@ struct MeshArgs {
   std::string shape, output, algorithm = "frontal";
   double radius = 0.1, height = 0.2, a = 0.3, b = 0.3, depth = 0.05, rim_radius = 0.1, dome_height = 0.02,
          hole_radius = 0.006, edge_length = 0;
-  int triangles = 0, subdivisions = 4;
+  int triangles = 0, subdivisions = 4, frequency = 0;
   double junction_refinement = 1.0;
 };
 
@@ -44,7 +44,8 @@ TriMesh generate_mesh(const MeshArgs& a) {
   size.algorithm = algorithm_code(a.algorithm);
   size.junction_refinement = a.junction_refinement;
   if (a.shape != "icosphere" && size.edge_length <= 0 && size.triangles <= 0) size.triangles = 20000;
-  if (a.shape == "icosphere") return make_icosphere(a.radius, a.subdivisions);
+  if (a.shape == "icosphere")
+    return a.frequency > 0 ? make_geodesic_sphere(a.radius, a.frequency) : make_icosphere(a.radius, a.subdivisions);
   if (a.shape == "sphere") return make_sphere(a.radius, size);
   if (a.shape == "plate") return make_plate(a.a, a.b, size);
   if (a.shape == "disc") return make_disc(a.radius, size);
@@ -69,6 +70,7 @@ void add_mesh_command(CLI::App& app, MeshArgs& a) {
   cmd->add_option("--edge-length", a.edge_length, "target edge length (m)");
   cmd->add_option("--triangles", a.triangles, "target triangle count (default 20000)");
   cmd->add_option("--subdivisions", a.subdivisions, "icosphere subdivisions (20*4^s triangles)")->capture_default_str();
+  cmd->add_option("--frequency", a.frequency, "icosphere as a geodesic sphere of 20*k^2 triangles (k = 31: 19220)");
   cmd->add_option("--algorithm", a.algorithm, "frontal | delaunay | meshadapt")->capture_default_str();
   cmd->add_option("--junction-refinement", a.junction_refinement,
                   "edge length at creases between faces (the can's bottom edge) as a fraction of the edge length")
@@ -89,7 +91,7 @@ void add_mesh_command(CLI::App& app, MeshArgs& a) {
 
 // ---- shellsound modes ----
 struct ModesArgs {
-  std::string mesh, material = "steel", units, output, vtu_dir, bending = "midedge";
+  std::string mesh, material = "steel", units, output, vtu_dir, bending = "midedge", mass = "lumped";
   double thickness = 1e-3, fmax = 0;
   std::vector<double> band;
   int modes = 0;
@@ -120,6 +122,7 @@ ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::s
 
   ShellModesOptions opt;
   opt.bending = parse_bending_model(a.bending);
+  opt.mass = parse_mass_model(a.mass);
   if (a.modes_given()) {
     if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
                                        "give the number of elastic modes wanted, e.g. --modes 50");
@@ -162,6 +165,7 @@ void add_modes_options(CLI::App* cmd, ModesArgs& a) {
   cmd->add_option("--band", a.band, "all modes in [F1, F2] Hz (shift inside the band)")->expected(2)->excludes(modes);
   cmd->add_option("--bending", a.bending, "midedge (convergent, default) | hinge (reference only)")
       ->capture_default_str();
+  cmd->add_option("--mass", a.mass, "lumped (default) | consistent | averaged")->capture_default_str();
   cmd->add_option("--vtu", a.vtu_dir, "write mode shapes for ParaView into this directory");
   cmd->add_option("--vtu-modes", a.vtu_count, "how many modes --vtu writes")->capture_default_str();
   a.modes_option = modes;
@@ -231,6 +235,9 @@ struct ValidateArgs {
   int modes = 10;
   double junction_refinement = 0.25;
   double thickness_over_radius = 0.01;
+  std::string mass = "lumped";
+  int geodesic_frequency = 0;  // 0: the 5120-triangle icosphere (4 subdivisions)
+  int gmsh_triangles = 10000;
 };
 
 void write_text(const std::string& path, const std::string& text) {
@@ -251,6 +258,11 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
   cmd->add_option("--h-over-r", v.thickness_over_radius, "shells: sphere thickness over radius")
       ->capture_default_str();
+  cmd->add_option("--mass", v.mass, "shells: lumped | consistent | averaged")->capture_default_str();
+  cmd->add_option("--geodesic-frequency", v.geodesic_frequency,
+                  "shells: use a geodesic sphere of 20 k^2 triangles instead of the 4-subdivision icosphere");
+  cmd->add_option("--gmsh-triangles", v.gmsh_triangles, "shells: target triangles of the gmsh sphere")
+      ->capture_default_str();
   cmd->add_option("--junction-refinement", v.junction_refinement,
                   "convergence: edge length at the can's bottom edge, as a fraction (1 = uniform)")
       ->capture_default_str();
@@ -262,11 +274,14 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       Material steel = load_material("steel");
       steel.thickness = v.thickness_over_radius * R;
       MeshSize size;
-      size.triangles = 10000;
+      size.triangles = v.gmsh_triangles;
       std::vector<std::pair<std::string, SphereCheck>> spheres;
-      const std::string shell = "R 0.1 m, h " + std::to_string(steel.thickness * 1e3) + " mm";
-      spheres.emplace_back("icosphere, " + shell, check_free_sphere(make_icosphere(R, 4), R, steel));
-      spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel));
+      const MassModel mass = parse_mass_model(v.mass);
+      const std::string shell = "R 0.1 m, h " + std::to_string(steel.thickness * 1e3) + " mm, " + v.mass + " mass";
+      const TriMesh ico = v.geodesic_frequency > 0 ? make_geodesic_sphere(R, v.geodesic_frequency) : make_icosphere(R, 4);
+      spheres.emplace_back(v.geodesic_frequency > 0 ? "geodesic icosphere, " + shell : "icosphere, " + shell,
+                           check_free_sphere(ico, R, steel, mass));
+      spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel, mass));
       md = shells_validation_markdown(spheres, {check_square_plate(6000), check_circular_plate(6000)});
     } else if (v.study == "convergence") {
       const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);

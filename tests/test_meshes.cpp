@@ -121,6 +121,20 @@ double flux_from(const TriMesh& m, const Eigen::Vector3d& p) {
 
 // ---------------------------------------------------------------- topology and the icosphere
 
+TEST(GeodesicSphere, CountsClosedOutwardAndArea) {
+  for (int k : {1, 3, 31}) {
+    TriMesh m = make_geodesic_sphere(0.1, k);
+    EXPECT_EQ(m.num_triangles(), 20 * k * k);
+    EXPECT_EQ(m.num_vertices(), 10 * k * k + 2);  // Euler, shared edge and corner points merged
+    const MeshReport r = check(m, /*require_closed=*/true);
+    EXPECT_TRUE(r.closed);
+    EXPECT_EQ(r.components, 1);
+    EXPECT_FALSE(r.orientation_flipped);
+    EXPECT_GT(signed_volume(m), 0);
+    if (k == 31) EXPECT_NEAR(surface_area(m) / (4 * M_PI * 0.01), 1.0, 2e-3);
+  }
+}
+
 TEST(Icosphere, CountsClosedOutward) {
   for (int s = 0; s <= 3; ++s) {
     TriMesh m = make_icosphere(0.1, s);

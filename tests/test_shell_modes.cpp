@@ -32,8 +32,10 @@ ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSol
 
 struct SphereCase {
   const char* name;
-  bool icosphere;
+  bool icosahedral;           // geodesic icosphere (20 k² triangles) or a gmsh frontal mesh
+  int size;                   // k, or the gmsh triangle target
   double thickness_over_radius;
+  MassModel mass;
 };
 
 class FreeSphericalShell : public ::testing::TestWithParam<SphereCase> {};
@@ -42,10 +44,10 @@ TEST_P(FreeSphericalShell, MatchesHayekTorsionalAndBreathingModes) {
   const double R = 0.1;
   const SphereCase c = GetParam();
   MeshSize size;
-  size.triangles = 10000;
-  const TriMesh mesh = c.icosphere ? make_icosphere(R, 4) : make_sphere(R, size);
+  size.triangles = c.size;
+  const TriMesh mesh = c.icosahedral ? make_geodesic_sphere(R, c.size) : make_sphere(R, size);
   ASSERT_LE(mesh.num_triangles(), 20000);
-  const SphereCheck s = check_free_sphere(mesh, R, steel(c.thickness_over_radius * R));
+  const SphereCheck s = check_free_sphere(mesh, R, steel(c.thickness_over_radius * R), c.mass);
   EXPECT_EQ(s.rigid_modes_removed, 6);
   EXPECT_LE(s.max_residual, 1e-12);
   EXPECT_LE(s.max_orthonormality_error, 1e-10);
@@ -68,21 +70,30 @@ TEST_P(FreeSphericalShell, MatchesHayekTorsionalAndBreathingModes) {
   EXPECT_NEAR(s.breathing_hz[0] / s.breathing_exact_hz, 1.0, 0.01);
 }
 
+auto case_name = [](const auto& info) { return std::string(info.param.name); };
+
+// h/R = 0.01: the 5120-triangle icosphere (k = 16) and a 10k-triangle gmsh mesh.
 INSTANTIATE_TEST_SUITE_P(Meshes, FreeSphericalShell,
-                         ::testing::Values(SphereCase{"icosphere", true, 0.01}, SphereCase{"gmsh", false, 0.01}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         ::testing::Values(SphereCase{"icosphere", true, 16, 0.01, MassModel::lumped},
+                                           SphereCase{"gmsh", false, 10000, 0.01, MassModel::lumped}),
+                         case_name);
 
-// Known failures, kept visible (run with --gtest_also_run_disabled_tests): at h/R = 1e-4 the
-// flat-facet membrane puts under-resolved, mesh-scale modes (about 7140 Hz here) below the n = 4
-// multiplet (7422 Hz), so n >= 4 is not among the first modes; at h/R = 0.05 the torsional n = 2
-// multiplet (10.0 kHz) hybridizes with the n = 7 lower-branch one (10.15 kHz). See the issue note.
-INSTANTIATE_TEST_SUITE_P(DISABLED_HardThickness, FreeSphericalShell,
-                         ::testing::Values(SphereCase{"icosphere_thin", true, 1e-4},
-                                           SphereCase{"gmsh_thin", false, 1e-4},
-                                           SphereCase{"icosphere_thick", true, 0.05},
-                                           SphereCase{"gmsh_thick", false, 0.05}),
-                         [](const auto& info) { return std::string(info.param.name); });
+// h/R = 0.05: bending-dominated multiplets need the finer meshes (k = 31: 19,220 triangles).
+INSTANTIATE_TEST_SUITE_P(Thick, FreeSphericalShell,
+                         ::testing::Values(SphereCase{"icosphere", true, 31, 0.05, MassModel::lumped},
+                                           SphereCase{"gmsh", false, 19000, 0.05, MassModel::lumped}),
+                         case_name);
 
+// Known failure, kept visible (run with --gtest_also_run_disabled_tests): h/R = 1e-4. With the
+// lumped mass, under-resolved mesh-scale membrane modes fall near 7.14 kHz, below n = 4
+// (7.42 kHz), whatever the refinement. With the consistent mass the geodesic sphere passes
+// n = 2..8 (<= 0.68 %) and the torsional multiplet, but the breathing mode hybridizes with the
+// hundreds of high-order modes around it (no single mode >= 0.95 breathing shape), and on the
+// gmsh mesh degrees 7-9 (0.4 % apart) mix below 0.99 purity. See the issue note.
+INSTANTIATE_TEST_SUITE_P(DISABLED_Thin, FreeSphericalShell,
+                         ::testing::Values(SphereCase{"icosphere", true, 31, 1e-4, MassModel::consistent},
+                                           SphereCase{"gmsh", false, 19000, 1e-4, MassModel::consistent}),
+                         case_name);
 TEST(FreePlate, SquarePlateFirstFiveElasticModes) {
   const PlateCheck p = check_square_plate(6000);
   EXPECT_LE(p.max_relative_error, 0.02);

@@ -121,15 +121,13 @@ double torsional2_fraction(const TriMesh& mesh, const RowMatrixX3d& shape) {
   return span_fraction(mesh, shape, torsional2_fields(mesh));
 }
 
-FieldMatch match_field(const TriMesh& mesh, double rho_h, const std::vector<RowMatrixX3d>& shapes,
+FieldMatch match_field(const Eigen::SparseMatrix<double>& vertex_mass, const std::vector<RowMatrixX3d>& shapes,
                        const Eigen::VectorXd& eigenvalues, const Eigen::VectorXd& field) {
-  const Eigen::VectorXd area = vertex_areas(mesh);
-  double norm2 = 0;
-  for (int v = 0; v < mesh.num_vertices(); ++v) norm2 += rho_h * area[v] * field.segment<3>(3 * v).squaredNorm();
+  const Eigen::VectorXd Mt = vertex_mass * field;
+  const double norm2 = field.dot(Mt);
   double captured = 0, weighted_lambda = 0;
   for (size_t i = 0; i < shapes.size(); ++i) {
-    double c = 0;
-    for (int v = 0; v < mesh.num_vertices(); ++v) c += rho_h * area[v] * shapes[i].row(v).dot(field.segment<3>(3 * v));
+    const double c = Eigen::Map<const Eigen::VectorXd>(shapes[i].data(), shapes[i].size()).dot(Mt);
     captured += c * c;
     weighted_lambda += c * c * eigenvalues[Eigen::Index(i)];
   }

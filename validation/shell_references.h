@@ -2,6 +2,7 @@
 // Exact references for thin-shell and plate modes (../shared/reference/formulas.md §4), and the
 // shape measures that identify a computed mode with a family of exact ones.
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <vector>
 
 #include "meshes/tri_mesh.h"
@@ -43,7 +44,8 @@ struct FieldMatch {
   double captured = 0;
   double frequency_hz = 0;
 };
-FieldMatch match_field(const TriMesh& mesh, double rho_h, const std::vector<RowMatrixX3d>& shapes,
+// vertex_mass: the model's mass matrix on the vertex coordinates (3N × 3N).
+FieldMatch match_field(const Eigen::SparseMatrix<double>& vertex_mass, const std::vector<RowMatrixX3d>& shapes,
                        const Eigen::VectorXd& eigenvalues, const Eigen::VectorXd& field);
 
 // Vertex areas (a third of each adjacent triangle): the lumped-mass weights up to ρh.

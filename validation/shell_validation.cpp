@@ -12,22 +12,27 @@
 namespace shellsound {
 namespace {
 
-ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so) {
+ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so,
+                 MassModel mass = MassModel::lumped) {
   ShellModesOptions opt;
   opt.solve = so;
+  opt.mass = mass;
   opt.solve.progress = false;
   return compute_shell_modes(mesh, mat, closed, opt);
 }
 
+// The model's own mass matrix on the vertex coordinates, rebuilt from its mesh and material.
+Eigen::SparseMatrix<double> vertex_mass(const ModalModel& model) {
+  const ShellEnergy energy(model.mesh, model.material, parse_bending_model(model.bending_model));
+  const int nv = 3 * model.mesh.num_vertices();
+  return energy.mass_matrix(parse_mass_model(model.mass_model)).topLeftCorner(nv, nv);
+}
+
 double max_mass_orthonormality_error(const ModalModel& model) {
-  const Eigen::VectorXd area = vertex_areas(model.mesh);
-  const double rho_h = model.material.density * model.material.thickness;
   Eigen::MatrixXd Phi(3 * model.mesh.num_vertices(), model.num_modes());
-  Eigen::VectorXd w(3 * model.mesh.num_vertices());
   for (int i = 0; i < model.num_modes(); ++i)
-    for (int v = 0; v < model.mesh.num_vertices(); ++v)
-      for (int c = 0; c < 3; ++c) Phi(3 * v + c, i) = model.shapes[i](v, c), w[3 * v + c] = rho_h * area[v];
-  const Eigen::MatrixXd G = Phi.transpose() * w.asDiagonal() * Phi;
+    Phi.col(i) = Eigen::Map<const Eigen::VectorXd>(model.shapes[i].data(), model.shapes[i].size());
+  const Eigen::MatrixXd G = Phi.transpose() * (vertex_mass(model) * Phi);
   return (G - Eigen::MatrixXd::Identity(G.rows(), G.cols())).cwiseAbs().maxCoeff();
 }
 
@@ -56,32 +61,45 @@ PlateCheck check_plate(const std::string& name, const TriMesh& mesh, const Mater
 
 }  // namespace
 
-SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat) {
+SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat, MassModel mass) {
   const double t0 = wall_seconds();
   SphereCheck out;
   out.triangles = mesh.num_triangles();
   // Lower branch n = 2..8: 77 modes, with room for interleaved torsional ones.
   EigenSolveOptions so;
   so.num_modes = 100;
-  const ModalModel model = solve(mesh, mat, true, so);
+  const ModalModel model = solve(mesh, mat, true, so, mass);
   out.rigid_modes_removed = model.rigid_modes_removed;
   out.max_residual = model.residuals.maxCoeff();
   out.max_orthonormality_error = max_mass_orthonormality_error(model);
   std::vector<std::vector<double>> fractions(model.num_modes());
   for (int i = 0; i < model.num_modes(); ++i) fractions[i] = radial_degree_fractions(mesh, model.shapes[i], 12);
+  std::vector<double> radial(model.num_modes());
+  for (int i = 0; i < model.num_modes(); ++i) radial[i] = radial_fraction(mesh, model.shapes[i]);
   for (int n = 2; n <= 8; ++n) {
     MultipletCheck mc;
     mc.degree = n;
     mc.exact_hz = sphere_lower_branch_hz(n, R, mat);
-    double lo = 1e300, hi = 0;
+    std::vector<int> candidates;
     for (int i = 0; i < model.num_modes(); ++i)
-      if (fractions[i][n] >= 0.99) {
-        const double f = model.frequency_hz(i);
-        mc.members.push_back(i);
-        mc.frequencies_hz.push_back(f);
-        mc.max_relative_error = std::max(mc.max_relative_error, std::abs(f / mc.exact_hz - 1));
-        lo = std::min(lo, f), hi = std::max(hi, f);
-      }
+      if (fractions[i][n] >= 0.99) candidates.push_back(i);
+    mc.candidates = int(candidates.size());
+    // Where a discretization couples the lower branch to a nearly degenerate torsional
+    // multiplet (no radial motion of its own), the hybrids' radial parts are degree n too; the
+    // lower-branch members are then the 2n+1 most radial of them.
+    if (int(candidates.size()) > 2 * n + 1) {
+      std::stable_sort(candidates.begin(), candidates.end(), [&](int a, int b) { return radial[a] > radial[b]; });
+      candidates.resize(2 * n + 1);
+      std::sort(candidates.begin(), candidates.end());
+    }
+    double lo = 1e300, hi = 0;
+    for (int i : candidates) {
+      const double f = model.frequency_hz(i);
+      mc.members.push_back(i);
+      mc.frequencies_hz.push_back(f);
+      mc.max_relative_error = std::max(mc.max_relative_error, std::abs(f / mc.exact_hz - 1));
+      lo = std::min(lo, f), hi = std::max(hi, f);
+    }
     mc.spread = mc.members.empty() ? 0 : (hi - lo) / lo;
     out.lower_branch.push_back(mc);
   }
@@ -90,22 +108,23 @@ SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat
   // lower-branch modes of nearly the same frequency, so the match is by subspace.
   out.torsional_exact_hz = sphere_torsional_hz(2, R, mat);
   EigenSolveOptions band;
-  band.band_lo_hz = 0.97 * out.torsional_exact_hz;
-  band.band_hi_hz = 1.03 * out.torsional_exact_hz;
-  const ModalModel t_model = solve(mesh, mat, true, band);
+  // Narrow bands: thin shells have hundreds of high-order modes per percent up there.
+  band.band_lo_hz = 0.99 * out.torsional_exact_hz;
+  band.band_hi_hz = 1.01 * out.torsional_exact_hz;
+  const ModalModel t_model = solve(mesh, mat, true, band, mass);
   const Eigen::MatrixXd fields = torsional2_fields(mesh);
+  const Eigen::SparseMatrix<double> t_mass = vertex_mass(t_model);
   for (int k = 0; k < 5; ++k) {
-    const FieldMatch fm =
-        match_field(mesh, mat.density * mat.thickness, t_model.shapes, t_model.eigenvalues, fields.col(k));
+    const FieldMatch fm = match_field(t_mass, t_model.shapes, t_model.eigenvalues, fields.col(k));
     out.torsional_captured.push_back(fm.captured);
     out.torsional_hz.push_back(fm.frequency_hz);
   }
   out.max_residual = std::max(out.max_residual, t_model.residuals.maxCoeff());
   // The breathing mode, hundreds of modes up, by a shift inside its band, identified by shape.
   out.breathing_exact_hz = sphere_breathing_hz(R, mat);
-  band.band_lo_hz = 0.985 * out.breathing_exact_hz;
-  band.band_hi_hz = 1.015 * out.breathing_exact_hz;
-  const ModalModel b_model = solve(mesh, mat, true, band);
+  band.band_lo_hz = 0.995 * out.breathing_exact_hz;
+  band.band_hi_hz = 1.005 * out.breathing_exact_hz;
+  const ModalModel b_model = solve(mesh, mat, true, band, mass);
   for (int i = 0; i < b_model.num_modes(); ++i)
     if (breathing_fraction(mesh, b_model.shapes[i]) >= 0.95) out.breathing_hz.push_back(b_model.frequency_hz(i));
   out.max_residual = std::max(out.max_residual, b_model.residuals.maxCoeff());
@@ -141,7 +160,8 @@ std::string shells_validation_markdown(const std::vector<std::pair<std::string, 
        << "| n | exact (Hz) | modes with >= 0.99 of u_r in degree n | computed (Hz) | max error | spread |\n"
        << "|---|---|---|---|---|---|\n";
     for (const auto& m : s.lower_branch) {
-      md << "| " << m.degree << " | " << m.exact_hz << " | " << m.members.size() << " of " << 2 * m.degree + 1 << " |";
+      md << "| " << m.degree << " | " << m.exact_hz << " | " << m.members.size() << " of " << 2 * m.degree + 1
+         << (m.candidates > 2 * m.degree + 1 ? " (most radial of " + std::to_string(m.candidates) + ")" : "") << " |";
       if (!m.frequencies_hz.empty())
         md << " " << *std::min_element(m.frequencies_hz.begin(), m.frequencies_hz.end()) << " .. "
            << *std::max_element(m.frequencies_hz.begin(), m.frequencies_hz.end());

@@ -8,13 +8,15 @@
 
 #include "meshes/tri_mesh.h"
 #include "modal/material.h"
+#include "modal/shell_energy.h"
 
 namespace shellsound {
 
 struct MultipletCheck {
   int degree = 0;
   double exact_hz = 0;
-  std::vector<int> members;           // mode indices with ≥ 0.99 of u_r in degree n
+  int candidates = 0;                 // modes with ≥ 0.99 of u_r in degree n
+  std::vector<int> members;           // those of them in the multiplet (the 2n+1 most radial)
   std::vector<double> frequencies_hz;
   double max_relative_error = 0;      // over the members
   double spread = 0;                  // (max − min) / min over the members
@@ -34,7 +36,8 @@ struct SphereCheck {
 };
 
 // Free shell of mid-radius R centred at the origin, material with thickness set.
-SphereCheck check_free_sphere(const TriMesh& mesh, double radius, const Material& material);
+SphereCheck check_free_sphere(const TriMesh& mesh, double radius, const Material& material,
+                              MassModel mass = MassModel::lumped);
 
 struct PlateCheck {
   std::string name;
