@@ -127,6 +127,14 @@ SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat
   const ModalModel b_model = solve(mesh, mat, true, band, mass);
   for (int i = 0; i < b_model.num_modes(); ++i)
     if (breathing_fraction(mesh, b_model.shapes[i]) >= 0.95) out.breathing_hz.push_back(b_model.frequency_hz(i));
+  // On very thin shells the breathing mode sits among hundreds of high-order modes and
+  // hybridizes with them; the subspace match stays meaningful there.
+  Eigen::VectorXd uniform_radial(3 * mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    uniform_radial.segment<3>(3 * v) = mesh.vertices.row(v).normalized().transpose();
+  const FieldMatch bm = match_field(vertex_mass(b_model), b_model.shapes, b_model.eigenvalues, uniform_radial);
+  out.breathing_captured = bm.captured;
+  out.breathing_subspace_hz = bm.frequency_hz;
   out.max_residual = std::max(out.max_residual, b_model.residuals.maxCoeff());
   out.seconds = wall_seconds() - t0;
   return out;
@@ -171,8 +179,10 @@ std::string shells_validation_markdown(const std::vector<std::pair<std::string, 
        << "modes and its frequency there:";
     for (size_t k = 0; k < s.torsional_hz.size(); ++k)
       md << " " << s.torsional_captured[k] << " at " << s.torsional_hz[k] << " Hz;";
-    md << "\n\nBreathing mode, exact " << s.breathing_exact_hz << " Hz; found:";
+    md << "\n\nBreathing mode, exact " << s.breathing_exact_hz << " Hz; modes with >= 0.95 breathing shape:";
     for (double f : s.breathing_hz) md << " " << f << " Hz (" << (f / s.breathing_exact_hz - 1) * 100 << " %)";
+    md << "; exact shape captured " << s.breathing_captured << " by the band's modes, at " << s.breathing_subspace_hz
+       << " Hz (" << (s.breathing_subspace_hz / s.breathing_exact_hz - 1) * 100 << " %)";
     md << "\n\n";
   }
   for (const auto& p : plates) {

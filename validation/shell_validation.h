@@ -32,6 +32,8 @@ struct SphereCheck {
   std::vector<double> torsional_captured, torsional_hz;  // per exact torsional field
   double breathing_exact_hz = 0;
   std::vector<double> breathing_hz;  // modes in the band with ≥ 0.95 breathing shape
+  double breathing_captured = 0;     // the exact breathing shape's fraction in the band's modes
+  double breathing_subspace_hz = 0;  // and its frequency there (see match_field)
   double seconds = 0;
 };
 
