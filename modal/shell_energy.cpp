@@ -357,15 +357,6 @@ Eigen::SparseMatrix<double> ShellEnergy::rest_stiffness() const {
   return 0.5 * (H + Ht);
 }
 
-Eigen::VectorXd ShellEnergy::lumped_mass() const {
-  Eigen::VectorXd m = Eigen::VectorXd::Zero(num_dofs());
-  const double rho_h = material_.density * material_.thickness;
-  for (int t = 0; t < rest_.num_triangles(); ++t)
-    for (int i = 0; i < 3; ++i)
-      for (int c = 0; c < 3; ++c) m[3 * rest_.triangles(t, i) + c] += rho_h * triangles_[t].area / 3.0;
-  return m;
-}
-
 Eigen::SparseMatrix<double> ShellEnergy::mass_matrix(MassModel model) const {
   // Consistent P1 triangle mass ρhĀ/12 (1 + δ_ij); lumped is its row sum ρhĀ/3 on the diagonal.
   const double consistent_weight = model == MassModel::lumped ? 0.0 : model == MassModel::consistent ? 1.0 : 0.5;

@@ -62,8 +62,6 @@ class ShellEnergy {
   double bending_energy(const Eigen::VectorXd& q) const;
   // The Hessian at rest (q = 0), assembled as Σ_T Jᵀ C J (the strain-curvature terms vanish there).
   Eigen::SparseMatrix<double> rest_stiffness() const;
-  // Lumped mass per generalized coordinate: ρ h Ā_T / 3 to each vertex of T (three dofs), 0 for φ.
-  Eigen::VectorXd lumped_mass() const;
   // The mass matrix in q-space (zero rows and columns for the edge angles).
   Eigen::SparseMatrix<double> mass_matrix(MassModel model) const;
   // The rigid motions (3 translations, 3 infinitesimal rotations about the centroid) of each

@@ -117,10 +117,6 @@ double breathing_fraction(const TriMesh& mesh, const RowMatrixX3d& shape) {
   return span_fraction(mesh, shape, field);
 }
 
-double torsional2_fraction(const TriMesh& mesh, const RowMatrixX3d& shape) {
-  return span_fraction(mesh, shape, torsional2_fields(mesh));
-}
-
 FieldMatch match_field(const Eigen::SparseMatrix<double>& vertex_mass, const std::vector<RowMatrixX3d>& shapes,
                        const Eigen::VectorXd& eigenvalues, const Eigen::VectorXd& field) {
   const Eigen::VectorXd Mt = vertex_mass * field;

@@ -30,8 +30,6 @@ std::vector<double> radial_degree_fractions(const TriMesh& mesh, const RowMatrix
 double radial_fraction(const TriMesh& mesh, const RowMatrixX3d& shape);
 // Fraction of the M-norm in uniform radial displacement (the breathing shape).
 double breathing_fraction(const TriMesh& mesh, const RowMatrixX3d& shape);
-// Fraction of the M-norm in degree-2 toroidal fields x × ∇p, p a quadratic harmonic.
-double torsional2_fraction(const TriMesh& mesh, const RowMatrixX3d& shape);
 // The five degree-2 toroidal fields x × ∇p as columns of 3N-vectors.
 Eigen::MatrixXd torsional2_fields(const TriMesh& mesh);
 
