@@ -37,6 +37,13 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 # The MPI build of HDF5, the one deal.II links (never also the serial one, DESIGN.md).
 pkg_check_modules(HDF5_OMPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+# MPI: started once in main (ZMUMPS is the OpenMPI build; `mpirun` spreads transfer's modes).
+find_package(MPI REQUIRED COMPONENTS C)
+# SHA-256 of the modal model that derived files belong to.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# deal.II 9.4 (Debian), for the stages that solve PDEs only; see acoustics/CMakeLists.txt.
+find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)
+include(${DEAL_II_TARGET_CONFIG})  # the imported targets deal.ii / deal.ii.g, without deal_ii_setup_target
 
 # Spectra ships a CMake config, but only headers matter.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h REQUIRED)
@@ -58,6 +65,7 @@ target_link_libraries(shellsound_gmsh INTERFACE ${GMSH_LIBRARY})
 add_subdirectory(common)
 add_subdirectory(meshes)
 add_subdirectory(modal)
+add_subdirectory(acoustics)
 add_subdirectory(validation)
 add_subdirectory(synthesis)
 

@@ -1,3 +1,4 @@
+#include "acoustics/ffat_map.h"
 #include "synthesis/artifact_info.h"
 
 #include <algorithm>
@@ -91,7 +92,11 @@ std::string describe_modes(const Provenance& p) {
   return s.str();
 }
 
-// Later stages add "shellsound.ffat" and "shellsound.cubature" here: one row, one function.
+std::string describe_ffat(const Provenance& p) {
+  return acoustics::ffat_summary(acoustics::read_ffat_file(p.path));
+}
+
+// Later stages add "shellsound.cubature" here: one row, one function.
 struct SchemaReader {
   const char* schema;
   const char* what;
@@ -99,6 +104,7 @@ struct SchemaReader {
 };
 const SchemaReader kSchemas[] = {
     {"shellsound.modes", "modal model (*.modes.h5)", describe_modes},
+    {"shellsound.ffat", "FFAT acoustic transfer maps (*.ffat.h5)", describe_ffat},
 };
 
 std::string known_schemas() {

@@ -1,3 +1,5 @@
+#include "acoustics/ffat_eval.h"
+#include "acoustics/transfer.h"
 #include "synthesis/cli.h"
 
 #include <CLI/CLI.hpp>
@@ -15,6 +17,7 @@
 #include "modal/shell_modes.h"
 #include "modal/vtu_writer.h"
 #include "synthesis/artifact_info.h"
+#include "validation/sphere_transfer.h"
 #include "validation/convergence.h"
 #include "validation/shell_validation.h"
 
@@ -228,6 +231,62 @@ void add_info_command(CLI::App& app, std::string& path) {
   cmd->callback([&path]() { std::cout << describe_artifact(path); });
 }
 
+// ---- shellsound transfer obj.modes.h5 -o obj.ffat.h5 ----
+struct TransferArgs {
+  std::string modes_path, out_path, preset = "standard", mesh_path = "auto", solver = "zmumps", vtu_dir;
+  std::string pml_profile = "bermudez";
+  std::vector<int> vtu_modes;
+  int terms = 0, stop_after = 0;
+};
+
+void add_transfer_command(CLI::App& app, TransferArgs& t) {
+  auto* cmd = app.add_subcommand("transfer", "Acoustic transfer of every mode (FEM + PML, FFAT maps) -> *.ffat.h5; "
+                                             "`mpirun -np N shellsound transfer ...` spreads the modes over ranks");
+  cmd->add_option("modes", t.modes_path, "modal model (*.modes.h5)")->required();
+  cmd->add_option("-o,--output", t.out_path, "output FFAT maps (*.ffat.h5)")->required();
+  cmd->add_option("--preset", t.preset, "draft | standard | reference")->capture_default_str();
+  cmd->add_option("--mesh-path", t.mesh_path, "auto | generic (gmsh tetrahedra) | shells (concentric hexes)")
+      ->capture_default_str();
+  cmd->add_option("--solver", t.solver, "zmumps (complex symmetric LDL^T) | umfpack (LU)")->capture_default_str();
+  cmd->add_option("--pml-profile", t.pml_profile, "bermudez | polynomial")->capture_default_str();
+  cmd->add_option("--terms", t.terms, "FFAT terms M (0: chosen per mode by the fit residual)")->capture_default_str();
+  cmd->add_option("--vtu", t.vtu_dir, "write |p|, Re p, Im p of the solves to this directory (ParaView)");
+  cmd->add_option("--vtu-modes", t.vtu_modes, "with --vtu: only these modes (default all)");
+  cmd->add_option("--stop-after", t.stop_after,
+                  "stop after this many newly solved modes, keeping them in OUT.partial/ for a rerun to reuse");
+  cmd->callback([&t]() {
+    acoustics::TransferOptions o;
+    o.preset = acoustics::transfer_preset(t.preset);
+    if (t.pml_profile == "polynomial") o.preset.pml_profile = acoustics::PmlProfile::polynomial;
+    else if (t.pml_profile != "bermudez")
+      throw InputError("unknown PML profile '" + t.pml_profile + "'", "use --pml-profile bermudez or polynomial");
+    o.mesh_path = acoustics::parse_mesh_path(t.mesh_path);
+    if (t.solver == "umfpack") o.solver = acoustics::LinearSolverKind::umfpack;
+    else if (t.solver != "zmumps") throw InputError("unknown solver '" + t.solver + "'", "use --solver zmumps or umfpack");
+    if (t.terms < 0) throw InputError("--terms must be >= 0", "give M >= 1, or 0 to choose per mode");
+    o.terms = t.terms;
+    o.vtu_dir = t.vtu_dir;
+    o.vtu_modes = t.vtu_modes;
+    o.stop_after = t.stop_after;
+    acoustics::run_transfer(t.modes_path, t.out_path, o);
+  });
+}
+
+// ---- shellsound ffat-eval obj.ffat.h5 --points points.csv -o values.csv ----
+struct FfatEvalArgs {
+  std::string ffat_path, points_path, out_path;
+  int mode = -1;
+};
+
+void add_ffat_eval_command(CLI::App& app, FfatEvalArgs& e) {
+  auto* cmd = app.add_subcommand("ffat-eval", "Evaluate FFAT maps at points: x,y,z rows (m) -> x,y,z,mode,re,im,abs");
+  cmd->add_option("ffat", e.ffat_path, "FFAT maps (*.ffat.h5)")->required();
+  cmd->add_option("--points", e.points_path, "CSV with header and x,y,z rows (metres)")->required();
+  cmd->add_option("--mode", e.mode, "one mode index (default: all)");
+  cmd->add_option("-o,--output", e.out_path, "output CSV")->required();
+  cmd->callback([&e]() { acoustics::ffat_eval_csv(e.ffat_path, e.points_path, e.mode, e.out_path); });
+}
+
 // ---- shellsound validate <study> -o DIR ----
 struct ValidateArgs {
   std::string study, out_dir;
@@ -238,6 +297,8 @@ struct ValidateArgs {
   std::string mass = "lumped";
   int geodesic_frequency = 0;  // 0: the 5120-triangle icosphere (4 subdivisions)
   int gmsh_triangles = 10000;
+  std::vector<std::string> presets, paths;  // spheres: subsets of the study
+  std::vector<double> ka;
 };
 
 void write_text(const std::string& path, const std::string& text) {
@@ -251,8 +312,12 @@ void write_text(const std::string& path, const std::string& text) {
 
 void add_validate_command(CLI::App& app, ValidateArgs& v) {
   auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
-                                             "shells (spheres, plates), convergence (default can)");
-  cmd->add_option("study", v.study, "shells | convergence")->required();
+                                             "shells (spheres, plates), convergence (default can), "
+                                             "spheres (acoustic transfer vs exact radiators)");
+  cmd->add_option("study", v.study, "shells | convergence | spheres")->required();
+  cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
+  cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
+  cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
   cmd->add_option("-o,--output", v.out_dir, "report directory")->required();
   cmd->add_option("--edge-lengths", v.edge_lengths, "convergence: edge lengths (m), each half the previous");
   cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
@@ -287,8 +352,19 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);
       md = "# Convergence of the default can's modes\n\n" + convergence_markdown(s);
       write_text(v.out_dir + "/convergence.csv", convergence_csv(s));
+    } else if (v.study == "spheres") {
+      SphereStudyOptions o;
+      if (!v.presets.empty()) o.presets = v.presets;
+      if (!v.ka.empty()) o.ka = v.ka;
+      if (!v.paths.empty()) {
+        o.paths.clear();
+        for (const auto& p : v.paths) o.paths.push_back(acoustics::parse_mesh_path(p));
+      }
+      const auto results = run_sphere_study(o);
+      md = sphere_study_markdown(results);
+      write_text(v.out_dir + "/spheres.csv", sphere_study_csv(results));
     } else {
-      throw InputError("unknown study '" + v.study + "'", "use shells or convergence");
+      throw InputError("unknown study '" + v.study + "'", "use shells, convergence or spheres");
     }
     write_text(v.out_dir + "/" + v.study + ".md", md);
     std::fputs(md.c_str(), stdout);
@@ -315,6 +391,10 @@ int run_cli(int argc, char** argv) {
   add_modes_command(app, modes_args);
   add_demo_command(app, demo_args);
   add_info_command(app, info_path);
+  TransferArgs transfer_args;
+  add_transfer_command(app, transfer_args);
+  FfatEvalArgs ffat_eval_args;
+  add_ffat_eval_command(app, ffat_eval_args);
 
   try {
     app.parse(argc, argv);

@@ -2,10 +2,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB SHELLSOUND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Every test starts MPI once, as main does (ZMUMPS needs it).
+add_library(shellsound_test_main STATIC gtest_mpi_main.cpp)
+target_link_libraries(shellsound_test_main PUBLIC shellsound_common GTest::gtest)
 foreach(src ${SHELLSOUND_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE shellsound_cli GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE shellsound_cli shellsound_test_main)
   target_include_directories(${name} SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
   target_compile_definitions(${name} PRIVATE
     SHELLSOUND_BINARY="$<TARGET_FILE:shellsound>" SHELLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,131 @@
+#include <mpi.h>
+#include <zmumps_c.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "acoustics/complex_symmetric_solver.h"
+#include "common/error.h"
+
+namespace shellsound::acoustics {
+
+const char* to_string(LinearSolverKind kind) { return kind == LinearSolverKind::zmumps ? "zmumps" : "umfpack"; }
+
+// MUMPS's ICNTL/INFOG arrays are documented 1-based.
+#define ICNTL(I) icntl[(I)-1]
+#define INFOG(I) infog[(I)-1]
+#define INFO(I) info[(I)-1]
+
+struct ZmumpsSymmetricSolver::State {
+  ZMUMPS_STRUC_C id{};
+  std::vector<int> irn, jcn;  // 1-based, kept alive for MUMPS
+  std::vector<std::complex<double>> values;
+  bool initialized = false, analyzed = false, factorized = false;
+
+  void call(int job, const char* what) {
+    id.job = job;
+    zmumps_c(&id);
+    if (id.INFOG(1) < 0) {
+      std::ostringstream s;
+      s << "ZMUMPS " << what << " failed: INFOG(1) = " << id.INFOG(1) << ", INFOG(2) = " << id.INFOG(2);
+      if (id.INFOG(1) == -10 || id.INFOG(1) == -6) s << " (the matrix is numerically singular)";
+      if (id.INFOG(1) == -13) s << " (out of memory)";
+      throw NumericalError(s.str());
+    }
+  }
+};
+
+ZmumpsSymmetricSolver::ZmumpsSymmetricSolver() : state_(std::make_unique<State>()) {
+  int mpi_initialized = 0;
+  MPI_Initialized(&mpi_initialized);
+  if (!mpi_initialized) throw NumericalError("ZMUMPS needs MPI: MPI_Init was not called (start it in main)");
+  auto& id = state_->id;
+  id.comm_fortran = int(MPI_Comm_c2f(MPI_COMM_SELF));  // each rank factorizes its own modes
+  id.par = 1;
+  id.sym = 2;  // general symmetric: LDL^T, complex symmetric (no conjugation)
+  state_->call(-1, "initialization");
+  state_->initialized = true;
+  id.ICNTL(1) = -1;  // no error, diagnostic, global or statistics output: shellsound reports itself
+  id.ICNTL(2) = -1;
+  id.ICNTL(3) = -1;
+  id.ICNTL(4) = 0;
+  id.ICNTL(7) = 7;    // automatic ordering choice (Debian's MUMPS has SCOTCH, PORD, AMD; no METIS)
+  id.ICNTL(14) = 40;  // 40 % workspace slack over the analysis estimate
+}
+
+ZmumpsSymmetricSolver::~ZmumpsSymmetricSolver() {
+  if (state_ && state_->initialized) {
+    state_->id.job = -2;
+    zmumps_c(&state_->id);
+  }
+}
+
+void ZmumpsSymmetricSolver::analyze(int n, std::vector<int> rows, std::vector<int> cols) {
+  auto& s = *state_;
+  s.irn = std::move(rows);
+  s.jcn = std::move(cols);
+  for (auto& r : s.irn) ++r;
+  for (auto& c : s.jcn) ++c;
+  s.id.n = n;
+  s.id.nnz = MUMPS_INT8(s.irn.size());
+  s.id.irn = s.irn.data();
+  s.id.jcn = s.jcn.data();
+  s.call(1, "analysis");
+  s.analyzed = true;
+  s.factorized = false;
+}
+
+bool ZmumpsSymmetricSolver::analyzed() const { return state_->analyzed; }
+
+double ZmumpsSymmetricSolver::estimated_factor_bytes() const {
+  // INFOG(17): estimated total in-core memory (MB) for the factorization, all processes.
+  return 1e6 * double(state_->id.INFOG(17));
+}
+
+double ZmumpsSymmetricSolver::factor_bytes() const { return 1e6 * double(state_->id.INFOG(22)); }
+
+void ZmumpsSymmetricSolver::factorize(const std::vector<std::complex<double>>& values) {
+  auto& s = *state_;
+  if (!s.analyzed) throw NumericalError("ZMUMPS: factorize called before analyze");
+  if (values.size() != s.irn.size()) throw NumericalError("ZMUMPS: values do not match the analysed pattern");
+  s.values = values;
+  static_assert(sizeof(std::complex<double>) == sizeof(ZMUMPS_COMPLEX));
+  s.id.a = reinterpret_cast<ZMUMPS_COMPLEX*>(s.values.data());
+  for (int attempt = 0;; ++attempt) {
+    try {
+      s.call(2, "factorization");
+      break;
+    } catch (const NumericalError&) {
+      // -8/-9: workspace too small for the pivoting that actually happened: grow and retry.
+      if ((s.id.INFOG(1) == -8 || s.id.INFOG(1) == -9) && attempt < 3) {
+        s.id.ICNTL(14) *= 2;
+        continue;
+      }
+      throw;
+    }
+  }
+  s.factorized = true;
+}
+
+void ZmumpsSymmetricSolver::solve(std::vector<std::complex<double>>& rhs, int nrhs) {
+  auto& s = *state_;
+  if (!s.factorized) throw NumericalError("ZMUMPS: solve called before factorize");
+  s.id.rhs = reinterpret_cast<ZMUMPS_COMPLEX*>(rhs.data());
+  s.id.nrhs = nrhs;
+  s.id.lrhs = s.id.n;
+  s.call(3, "solve");
+}
+
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (in >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024.0;
+  return 0;
+}
+
+}  // namespace shellsound::acoustics

@@ -1,0 +1,126 @@
+#include "acoustics/ffat_fit.h"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "acoustics/spherical_functions.h"
+#include "common/error.h"
+
+namespace shellsound::acoustics {
+
+namespace {
+
+const char* const kFitFix = "sample the field on at least M+1 distinct spheres outside the bounding sphere";
+
+void check_inputs(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms) {
+  if (terms < 1)
+    throw InputError("FFAT fit: terms M = " + std::to_string(terms) + " (needs M >= 1)", "ask for at least one term");
+  if (!(k > 0.0) || !std::isfinite(k))
+    throw InputError("FFAT fit: wavenumber k = " + std::to_string(k) + " is not positive",
+                     "fit only modes with a positive frequency");
+  const size_t nr = radii.size();
+  if (nr < size_t(terms) + 1)
+    throw InputError("FFAT fit: " + std::to_string(nr) + " radii for M = " + std::to_string(terms) +
+                         " terms; the fit needs at least M+1 radii (M would interpolate with no error estimate)",
+                     kFitFix);
+  for (size_t i = 0; i < nr; ++i) {
+    if (!(radii[i] > 0.0) || !std::isfinite(radii[i]))
+      throw InputError("FFAT fit: radius " + std::to_string(i) + " is " + std::to_string(radii[i]) +
+                           " (radii must be positive and finite)",
+                       kFitFix);
+    for (size_t l = 0; l < i; ++l)
+      if (radii[l] == radii[i])
+        throw InputError("FFAT fit: radii " + std::to_string(l) + " and " + std::to_string(i) + " are both " +
+                             std::to_string(radii[i]) + " (duplicate radii)",
+                         kFitFix);
+  }
+  if (size_t(pressure.rows()) != nr)
+    throw InputError("FFAT fit: pressure has " + std::to_string(pressure.rows()) + " rows for " +
+                         std::to_string(nr) + " radii",
+                     "pass one row of samples per radius");
+  if (pressure.cols() < 1) throw InputError("FFAT fit: no directions (pressure has 0 columns)", "sample at least one direction");
+  for (Eigen::Index d = 0; d < pressure.cols(); ++d)
+    for (Eigen::Index i = 0; i < pressure.rows(); ++i)
+      if (!std::isfinite(pressure(i, d).real()) || !std::isfinite(pressure(i, d).imag()))
+        throw InputError("FFAT fit: pressure sample at radius " + std::to_string(i) + ", direction " +
+                             std::to_string(d) + " is not finite",
+                         "the acoustic solve that produced it failed; recompute it");
+}
+
+}  // namespace
+
+FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms) {
+  check_inputs(k, radii, pressure, terms);
+  const Eigen::Index nr = Eigen::Index(radii.size()), nd = pressure.cols(), M = terms;
+
+  // q_i = p_i / h_0(kR_i), x_i = 1/(kR_i) (formulas.md §2.4).
+  Eigen::VectorXd x(nr);
+  Eigen::VectorXcd h0(nr);
+  for (Eigen::Index i = 0; i < nr; ++i) {
+    x(i) = 1.0 / (k * radii[size_t(i)]);
+    h0(i) = spherical_hankel1(0, k * radii[size_t(i)]);
+  }
+  const Eigen::MatrixXcd q = h0.cwiseInverse().asDiagonal() * pressure;
+
+  // Column scaling by s_j = max_i x_i^{j-1} makes the condition depend only on radius ratios.
+  Eigen::MatrixXd V(nr, M);
+  Eigen::VectorXd scale(M);
+  for (Eigen::Index j = 0; j < M; ++j) {
+    for (Eigen::Index i = 0; i < nr; ++i) V(i, j) = std::pow(x(i), double(j));
+    scale(j) = V.col(j).maxCoeff();
+    V.col(j) /= scale(j);
+  }
+
+  // V is real: solve the real and imaginary parts of all directions as one real right-hand side.
+  Eigen::MatrixXd rhs(nr, 2 * nd);
+  rhs.leftCols(nd) = q.real();
+  rhs.rightCols(nd) = q.imag();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(V);
+  const Eigen::MatrixXd c = qr.solve(rhs);
+
+  FfatFit fit;
+  fit.psi.resize(M, nd);
+  for (Eigen::Index j = 0; j < M; ++j)
+    for (Eigen::Index d = 0; d < nd; ++d)
+      fit.psi(j, d) = std::complex<double>(c(j, d), c(j, nd + d)) / scale(j);
+
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V);
+  const Eigen::VectorXd sigma = svd.singularValues();
+  fit.condition = sigma(M - 1) > 0.0 ? sigma(0) / sigma(M - 1) : INFINITY;
+
+  // Residual in p: h_0(kR_i) Σ_j Ψ_j x_i^{j-1} - p_i.
+  Eigen::MatrixXd X(nr, M);
+  for (Eigen::Index j = 0; j < M; ++j)
+    for (Eigen::Index i = 0; i < nr; ++i) X(i, j) = std::pow(x(i), double(j));
+  const Eigen::MatrixXcd residual = h0.asDiagonal() * (X.cast<std::complex<double>>() * fit.psi) - pressure;
+  double max_r = 0.0, max_p = 0.0, worst = 0.0;
+  for (Eigen::Index d = 0; d < nd; ++d) {
+    const double r = residual.col(d).norm(), p = pressure.col(d).norm();
+    max_r = std::max(max_r, r);
+    max_p = std::max(max_p, p);
+    if (p > 0.0) worst = std::max(worst, r / p);
+  }
+  fit.relative_residual = max_p > 0.0 ? max_r / max_p : 0.0;
+  fit.direction_residual = worst;
+  return fit;
+}
+
+double extra_term_contribution(const FfatFit& fit, double k, const std::vector<double>& radii,
+                               const Eigen::MatrixXcd& pressure) {
+  const Eigen::Index M = fit.psi.rows();
+  if (M < 1 || size_t(pressure.rows()) != radii.size() || pressure.cols() != fit.psi.cols())
+    throw std::invalid_argument("extra_term_contribution: fit, radii and pressure do not match");
+  const double max_p = pressure.cwiseAbs().maxCoeff();
+  const double max_psi = fit.psi.row(M - 1).cwiseAbs().maxCoeff();
+  double contribution = 0.0;
+  for (double R : radii) {
+    const double kr = k * R;
+    contribution = std::max(contribution, max_psi * std::pow(kr, 1.0 - double(M)) * std::abs(spherical_hankel1(0, kr)));
+  }
+  return max_p > 0.0 ? contribution / max_p : (contribution > 0.0 ? INFINITY : 0.0);
+}
+
+}  // namespace shellsound::acoustics

@@ -1,0 +1,39 @@
+#pragma once
+// Least-squares fit of the FFAT coefficients Ψ_j from pressure samples on concentric spheres
+// (formulas.md §2.4): per direction, q_i = p_i / h_0(kR_i) = Σ_{j=1}^M Ψ_j x_i^{j-1}, x_i = 1/(kR_i).
+#include <Eigen/Core>
+#include <vector>
+
+namespace shellsound::acoustics {
+
+struct FfatFit {
+  // [M, D]: row j-1 holds Ψ_j for each of the D directions (columns as in `pressure`).
+  Eigen::MatrixXcd psi;
+  // Misfit in p (not q): r_d,i = h_0(kR_i) Σ_j Ψ_j,d x_i^{j-1} - p_d,i, 2-norm over the radii,
+  //   relative_residual = max_d ||r_d|| / max_d ||p_d||,
+  // i.e. the worst direction's misfit relative to the loudest direction. Dividing each direction
+  // by its own ||p_d|| instead would let the nodal directions of a mode (where p is only solver
+  // noise) dominate; that per-direction figure is in direction_residual.
+  double relative_residual = 0.0;
+  // max_d ||r_d|| / ||p_d|| over the directions with ||p_d|| > 0.
+  double direction_residual = 0.0;
+  // 2-norm condition number σ_max/σ_min of the column-scaled Vandermonde matrix; depends only
+  // on the radius ratios and M (formulas.md §2.4's table).
+  double condition = 0.0;
+};
+
+// Fits M = `terms` coefficients for every direction. radii: the nR >= M+1 sample radii (any
+// order, distinct, > 0); pressure: [nR, D], p(R_i, direction d). The matrix V_ij = x_i^{j-1}/s_j,
+// s_j = max_i x_i^{j-1}, is the same for every direction: one column-pivoted QR solves all of
+// them (unweighted least squares in q, formulas.md §2.4), then Ψ_j = c_j / s_j.
+// Throws InputError for nR < M+1, M < 1, non-positive, non-finite or duplicate radii, a wrong
+// number of rows, non-finite samples or k <= 0.
+FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms);
+
+// Contribution of the fit's last term j = M at the sample radii (formulas.md §2.3's test of an
+// extra term): max over directions d and radii i of |Ψ_M,d| (kR_i)^{1-M} |h_0(kR_i)|, relative
+// to max_{d,i} |p_d,i|. Near machine precision when the field holds only M-1 terms.
+double extra_term_contribution(const FfatFit& fit, double k, const std::vector<double>& radii,
+                               const Eigen::MatrixXcd& pressure);
+
+}  // namespace shellsound::acoustics

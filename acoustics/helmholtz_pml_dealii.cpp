@@ -1,0 +1,471 @@
+// The PML Helmholtz solver of helmholtz_pml.h, in the manner of deal.II's step-29/step-62:
+// make grid, set up, assemble, factorize, solve, evaluate.
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_renumbering.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/grid_tools_cache.h>
+#include <deal.II/grid/manifold_lib.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "acoustics/acoustic_domain_mesh.h"
+#include "acoustics/helmholtz_pml.h"
+#include "common/error.h"
+#include "common/log.h"
+
+namespace shellsound::acoustics {
+
+using namespace dealii;
+using cplx = std::complex<double>;
+
+const char* to_string(PmlProfile profile) { return profile == PmlProfile::bermudez ? "bermudez" : "polynomial"; }
+
+namespace {
+
+constexpr types::boundary_id kBodyBoundary = 1;
+constexpr types::boundary_id kOuterBoundary = 2;
+
+Point<3> to_point(const Eigen::Vector3d& x) { return Point<3>(x[0], x[1], x[2]); }
+Eigen::Vector3d to_eigen(const Point<3>& p) { return {p[0], p[1], p[2]}; }
+
+// τ(r) = σ(r)/c (1/m) and its integral from R_0, so that, with k = ω/c,
+//   d = 1 + iτ/k,   r̃ = r + (i/k) ∫_{R_0}^r τ   (formulas.md §3.1, §3.3).
+struct PmlStretch {
+  cplx d, s_bar;
+};
+
+PmlStretch pml_stretch(const PmlSpec& pml, double r, double k) {
+  if (r <= pml.inner_radius) return {1.0, 1.0};
+  const double L = pml.outer_radius - pml.inner_radius;
+  double tau, tau_integral;
+  if (pml.profile == PmlProfile::bermudez) {
+    // σ = c/(R_ext − r): τ = 1/(R_ext − r), ∫τ = ln(L/(R_ext − r)). Gauss points never reach R_ext.
+    const double gap = std::max(pml.outer_radius - r, 1e-12 * L);
+    tau = 1.0 / gap;
+    tau_integral = std::log(L / gap);
+  } else {
+    const int p = pml.polynomial_degree;
+    const double tau_max = -(p + 1) * std::log(pml.reflection) / (2 * L);
+    const double x = std::min((r - pml.inner_radius) / L, 1.0);
+    tau = tau_max * std::pow(x, p);
+    tau_integral = tau_max * L * std::pow(x, p + 1) / (p + 1);
+  }
+  const cplx i(0, 1);
+  return {1.0 + i * tau / k, (r + i * tau_integral / k) / r};
+}
+
+// Cube-sphere directions: the lattice points of the cube surface [-s, s]^3 mapped to the unit
+// sphere equiangularly (tan), so cells are of nearly equal size.
+struct CubeSphere {
+  std::vector<Eigen::Vector3d> directions;
+  std::vector<std::array<int, 4>> quads;  // lexicographic corners (i,j),(i+1,j),(i,j+1),(i+1,j+1)
+};
+
+CubeSphere make_cube_sphere(int s) {
+  CubeSphere cs;
+  std::map<std::array<int, 3>, int> index;
+  // Lattice points l ∈ {0..s}^3 on the cube's surface; ξ = 2l/s − 1 ∈ [−1, 1], direction ∝ tan(πξ/4).
+  auto vertex = [&](std::array<int, 3> lattice) {
+    auto [it, inserted] = index.emplace(lattice, int(cs.directions.size()));
+    if (inserted) {
+      Eigen::Vector3d d;
+      for (int c = 0; c < 3; ++c) d[c] = std::tan(M_PI / 4 * (2.0 * lattice[c] / s - 1.0));
+      cs.directions.push_back(d.normalized());
+    }
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {0, s}) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (int i = 0; i < s; ++i)
+        for (int j = 0; j < s; ++j) {
+          std::array<int, 4> q;
+          for (int c = 0; c < 4; ++c) {
+            std::array<int, 3> l;
+            l[axis] = side;
+            // Swap the in-face axes on one side so every quad has the same orientation with
+            // respect to the outward normal.
+            const int da = c & 1, db = c >> 1;
+            l[a] = i + (side > 0 ? da : db);
+            l[b] = j + (side > 0 ? db : da);
+            q[c] = vertex(l);
+          }
+          cs.quads.push_back(q);
+        }
+    }
+  return cs;
+}
+
+class DealiiHelmholtz final : public HelmholtzPmlSolver {
+ public:
+  DealiiHelmholtz(const Eigen::Vector3d& center, const PmlSpec& pml, LinearSolverKind solver)
+      : center_(to_point(center)), pml_(pml), solver_kind_(solver) {}
+
+  void make_shells_grid(const ShellsMeshSpec& spec) {
+    const CubeSphere cs = make_cube_sphere(spec.cells_per_cube_edge);
+    const int nd = int(cs.directions.size());
+    std::vector<Point<3>> vertices;
+    for (double r : spec.layer_radii)
+      for (const auto& d : cs.directions) vertices.push_back(center_ + to_point(r * d));
+    std::vector<CellData<3>> cells;
+    for (size_t l = 0; l + 1 < spec.layer_radii.size(); ++l)
+      for (const auto& q : cs.quads) {
+        CellData<3> cell;
+        for (int c = 0; c < 4; ++c) {
+          cell.vertices[c] = unsigned(l * nd + q[c]);
+          cell.vertices[c + 4] = unsigned((l + 1) * nd + q[c]);
+        }
+        cells.push_back(cell);
+      }
+    GridTools::invert_all_negative_measure_cells(vertices, cells);
+    GridTools::consistently_order_cells(cells);
+    tria_.create_triangulation(vertices, cells, SubCellData());
+    tria_.set_all_manifold_ids(0);
+    tria_.set_manifold(0, SphericalManifold<3>(center_));
+    fe_ = std::make_unique<FE_Q<3>>(spec.fe_degree);
+    mapping_ = std::make_unique<MappingQ<3>>(spec.fe_degree);
+    quadrature_ = QGauss<3>(spec.fe_degree + 1);
+    face_quadrature_ = QGauss<2>(spec.fe_degree + 1);
+    set_boundary_ids(spec.body_radius);
+  }
+
+  void make_tet_grid(const TetDomainMesh& mesh, int fe_degree) {
+    std::vector<Point<3>> vertices;
+    for (int v = 0; v < mesh.vertices.rows(); ++v)
+      vertices.emplace_back(mesh.vertices(v, 0), mesh.vertices(v, 1), mesh.vertices(v, 2));
+    std::vector<CellData<3>> cells(size_t(mesh.tetrahedra.rows()), CellData<3>(4));
+    for (int t = 0; t < mesh.tetrahedra.rows(); ++t)
+      for (int c = 0; c < 4; ++c) cells[t].vertices[c] = unsigned(mesh.tetrahedra(t, c));
+    tria_.create_triangulation(vertices, cells, SubCellData());
+    fe_ = std::make_unique<FE_SimplexP<3>>(fe_degree);
+    mapping_ = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
+    quadrature_ = QGaussSimplex<3>(fe_degree + 1);
+    face_quadrature_ = QGaussSimplex<2>(fe_degree + 1);
+    double body_radius = 0;
+    for (int t = 0; t < mesh.boundary_triangles.rows(); ++t)
+      if (mesh.boundary_tag[t] == 1)
+        for (int c = 0; c < 3; ++c)
+          body_radius = std::max(body_radius, (mesh.vertices.row(mesh.boundary_triangles(t, c)).transpose() -
+                                               to_eigen(center_)).norm());
+    set_boundary_ids(body_radius);
+  }
+
+  // Boundary faces on the outer sphere get kOuterBoundary, all others (the body) kBodyBoundary.
+  void set_boundary_ids(double body_radius) {
+    const double split = 0.5 * (body_radius + pml_.outer_radius);
+    for (const auto& cell : tria_.active_cell_iterators())
+      for (const auto f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          cell->face(f)->set_boundary_id((cell->face(f)->center() - center_).norm() > split ? kOuterBoundary
+                                                                                              : kBodyBoundary);
+  }
+
+  void setup_system() {
+    const double t0 = wall_seconds();
+    dof_handler_.reinit(tria_);
+    dof_handler_.distribute_dofs(*fe_);
+    DoFRenumbering::Cuthill_McKee(dof_handler_);
+    DynamicSparsityPattern dsp(dof_handler_.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler_, dsp);
+    sparsity_.copy_from(dsp);
+    matrix_.reinit(sparsity_);
+    stats_.unknowns = (long long)dof_handler_.n_dofs();
+    stats_.cells = (long long)tria_.n_active_cells();
+    cache_ = std::make_unique<GridTools::Cache<3>>(tria_, *mapping_);
+    stats_.setup_seconds = wall_seconds() - t0;
+  }
+
+  long long unknowns() const override { return stats_.unknowns; }
+  const HelmholtzStats& stats() const override { return stats_; }
+
+  double estimate_factor_bytes() override {
+    if (solver_kind_ == LinearSolverKind::zmumps) {
+      analyze_pattern();
+      return zmumps_.estimated_factor_bytes();
+    }
+    // UMFPACK has no cheap a-priori estimate: fill grows like n^{4/3} for 3-D meshes; the
+    // constant was fitted to this solver's measured LU sizes (16 bytes per complex entry).
+    const double n = double(stats_.unknowns);
+    return 16.0 * 60.0 * std::pow(n, 4.0 / 3.0) * std::pow(fe_->degree, 1.0);
+  }
+
+  // The symmetric pattern's upper triangle, in the order factorize() passes values.
+  void analyze_pattern() {
+    if (zmumps_.analyzed()) return;
+    std::vector<int> rows, cols;
+    for (unsigned i = 0; i < sparsity_.n_rows(); ++i)
+      for (auto it = sparsity_.begin(i); it != sparsity_.end(i); ++it)
+        if (it->column() >= i) {
+          rows.push_back(int(i));
+          cols.push_back(int(it->column()));
+        }
+    zmumps_.analyze(int(sparsity_.n_rows()), std::move(rows), std::move(cols));
+  }
+
+  // a(p, v) = ∫ (A ∇p)·∇v − k² J p v   (formulas.md §3.2).
+  void assemble(double k) {
+    const double t0 = wall_seconds();
+    matrix_ = 0.0;
+    FEValues<3> fe_values(*mapping_, *fe_, quadrature_,
+                          update_values | update_gradients | update_quadrature_points | update_JxW_values);
+    const unsigned n = fe_->n_dofs_per_cell();
+    FullMatrix<cplx> cell_matrix(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto& cell : dof_handler_.active_cell_iterators()) {
+      fe_values.reinit(cell);
+      cell_matrix = cplx(0);
+      for (const unsigned q : fe_values.quadrature_point_indices()) {
+        const Tensor<1, 3> x = fe_values.quadrature_point(q) - center_;
+        const double r = x.norm();
+        const Tensor<1, 3> r_hat = x / r;
+        const PmlStretch st = pml_stretch(pml_, r, k);
+        const cplx a_radial = st.s_bar * st.s_bar / st.d, a_tangential = st.d;
+        const cplx mass = k * k * st.d * st.s_bar * st.s_bar;
+        const double jxw = fe_values.JxW(q);
+        for (unsigned i = 0; i < n; ++i) {
+          const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
+          const double gi_r = gi * r_hat;
+          const double vi = fe_values.shape_value(i, q);
+          for (unsigned j = 0; j <= i; ++j) {
+            const Tensor<1, 3> gj = fe_values.shape_grad(j, q);
+            const double gj_r = gj * r_hat;
+            // (A∇φ_j)·∇φ_i = a_r (∂_r φ_j)(∂_r φ_i) + a_t (∇φ_j·∇φ_i − ∂_r φ_j ∂_r φ_i)
+            const cplx stiffness = a_radial * (gi_r * gj_r) + a_tangential * (gi * gj - gi_r * gj_r);
+            cell_matrix(i, j) += (stiffness - mass * vi * fe_values.shape_value(j, q)) * jxw;
+          }
+        }
+      }
+      for (unsigned i = 0; i < n; ++i)
+        for (unsigned j = 0; j < i; ++j) cell_matrix(j, i) = cell_matrix(i, j);
+      cell->get_dof_indices(dofs);
+      for (unsigned i = 0; i < n; ++i)
+        for (unsigned j = 0; j < n; ++j) matrix_.add(dofs[i], dofs[j], cell_matrix(i, j));
+    }
+    stats_.assemble_seconds = wall_seconds() - t0;
+  }
+
+  void factorize(double k, double sound_speed) override {
+    k_ = k;
+    assemble(k);
+    const double t0 = wall_seconds();
+    if (solver_kind_ == LinearSolverKind::zmumps) {
+      analyze_pattern();
+      std::vector<cplx> values;
+      values.reserve(sparsity_.n_nonzero_elements() / 2 + sparsity_.n_rows());
+      for (unsigned i = 0; i < matrix_.m(); ++i)
+        for (auto it = matrix_.begin(i); it != matrix_.end(i); ++it)
+          if (it->column() >= i) values.push_back(it->value());
+      zmumps_.factorize(values);
+      stats_.factor_bytes = zmumps_.factor_bytes();
+    } else {
+      umfpack_ = std::make_unique<SparseDirectUMFPACK>();
+      umfpack_->factorize(matrix_);
+      stats_.factor_bytes = 0;
+    }
+    stats_.factor_seconds = wall_seconds() - t0;
+  }
+
+  // b_i = ∮_body ∂p/∂n_out φ_i dS = −∮_body g φ_i dS, g = ∂p/∂n_body.
+  Vector<cplx> assemble_rhs(const NeumannData& g) const {
+    Vector<cplx> rhs(dof_handler_.n_dofs());
+    FEFaceValues<3> fv(*mapping_, *fe_, face_quadrature_,
+                       update_values | update_quadrature_points | update_normal_vectors | update_JxW_values);
+    const unsigned n = fe_->n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto& cell : dof_handler_.active_cell_iterators())
+      for (const auto f : cell->face_indices())
+        if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == kBodyBoundary) {
+          fv.reinit(cell, f);
+          cell->get_dof_indices(dofs);
+          for (const unsigned q : fv.quadrature_point_indices()) {
+            const Tensor<1, 3> n_out = fv.normal_vector(q);  // out of the air = into the body
+            const cplx gq = g(to_eigen(fv.quadrature_point(q)), Eigen::Vector3d(-n_out[0], -n_out[1], -n_out[2]));
+            for (unsigned i = 0; i < n; ++i) rhs(dofs[i]) -= gq * fv.shape_value(i, q) * fv.JxW(q);
+          }
+        }
+    return rhs;
+  }
+
+  void solve(const std::vector<NeumannData>& data) override {
+    const double t0 = wall_seconds();
+    const size_t n = dof_handler_.n_dofs();
+    data_ = data;
+    solutions_.assign(data.size(), Vector<cplx>());
+    std::vector<Vector<cplx>> rhs(data.size());
+    for (size_t m = 0; m < data.size(); ++m) rhs[m] = assemble_rhs(data[m]);
+    if (solver_kind_ == LinearSolverKind::zmumps) {
+      std::vector<cplx> block(n * data.size());
+      for (size_t m = 0; m < data.size(); ++m) std::copy(rhs[m].begin(), rhs[m].end(), block.begin() + m * n);
+      zmumps_.solve(block, int(data.size()));
+      for (size_t m = 0; m < data.size(); ++m) {
+        solutions_[m].reinit(n);
+        std::copy(block.begin() + m * n, block.begin() + (m + 1) * n, solutions_[m].begin());
+      }
+    } else {
+      for (size_t m = 0; m < data.size(); ++m) {
+        solutions_[m] = rhs[m];
+        umfpack_->solve(solutions_[m]);
+      }
+    }
+    // Every solve is checked: a failed factorization must be an error, never NaN maps.
+    stats_.max_relative_residual = 0;
+    for (size_t m = 0; m < data.size(); ++m) {
+      Vector<cplx> residual(n);
+      matrix_.vmult(residual, solutions_[m]);
+      residual -= rhs[m];
+      const double b = rhs[m].l2_norm();
+      const double rel = b > 0 ? residual.l2_norm() / b : residual.l2_norm();
+      if (!std::isfinite(rel) || !std::isfinite(solutions_[m].l2_norm()))
+        throw NumericalError("Helmholtz solve produced non-finite values (factorization failed)");
+      stats_.max_relative_residual = std::max(stats_.max_relative_residual, rel);
+    }
+    if (stats_.max_relative_residual > 1e-6) {
+      std::ostringstream s;
+      s << "Helmholtz solve residual " << stats_.max_relative_residual
+        << " exceeds 1e-6: the factorization is not accurate (matrix near singular)";
+      throw NumericalError(s.str());
+    }
+    stats_.solve_seconds = wall_seconds() - t0;
+  }
+
+  std::vector<cplx> pressure(int index, const std::vector<Eigen::Vector3d>& points) const override {
+    std::vector<Point<3>> pts;
+    pts.reserve(points.size());
+    for (const auto& x : points) pts.push_back(to_point(x));
+    const auto [cells, unit_points, maps] = GridTools::compute_point_locations(*cache_, pts);
+    std::vector<cplx> values(points.size(), cplx(NAN, NAN));
+    size_t found = 0;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      // compute_point_locations returns triangulation cells: evaluate through the DoF handler's.
+      const typename DoFHandler<3>::active_cell_iterator cell(&tria_, cells[c]->level(), cells[c]->index(),
+                                                             &dof_handler_);
+      FEValues<3> fv(*mapping_, *fe_, Quadrature<3>(unit_points[c]), update_values);
+      fv.reinit(cell);
+      std::vector<cplx> v(unit_points[c].size());
+      fv.get_function_values(solutions_.at(size_t(index)), v);
+      for (size_t q = 0; q < v.size(); ++q) values[maps[c][q]] = v[q];
+      found += v.size();
+    }
+    if (found != points.size())
+      throw NumericalError("pressure requested at " + std::to_string(points.size() - found) +
+                           " points outside the acoustic domain");
+    return values;
+  }
+
+  double radiated_power(int index, double omega, double air_density) const override {
+    FEFaceValues<3> fv(*mapping_, *fe_, face_quadrature_,
+                       update_values | update_quadrature_points | update_normal_vectors | update_JxW_values);
+    std::vector<cplx> p(face_quadrature_.size());
+    const cplx i(0, 1);
+    double power = 0;
+    for (const auto& cell : dof_handler_.active_cell_iterators())
+      for (const auto f : cell->face_indices())
+        if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == kBodyBoundary) {
+          fv.reinit(cell, f);
+          fv.get_function_values(solutions_.at(size_t(index)), p);
+          for (const unsigned q : fv.quadrature_point_indices()) {
+            const Tensor<1, 3> n_out = fv.normal_vector(q);
+            const cplx g = data_[size_t(index)](to_eigen(fv.quadrature_point(q)),
+                                                Eigen::Vector3d(-n_out[0], -n_out[1], -n_out[2]));
+            const cplx v_n = -i * g / (air_density * omega);
+            power += 0.5 * std::real(p[q] * std::conj(v_n)) * fv.JxW(q);
+          }
+        }
+    return power;
+  }
+
+  void write_vtu(int index, const std::string& path) const override {
+    const Vector<cplx>& u = solutions_.at(size_t(index));
+    Vector<double> re(u.size()), im(u.size()), magnitude(u.size());
+    for (size_t i = 0; i < u.size(); ++i) {
+      re[i] = u[i].real();
+      im[i] = u[i].imag();
+      magnitude[i] = std::abs(u[i]);
+    }
+    DataOut<3> out;
+    out.attach_dof_handler(dof_handler_);
+    out.add_data_vector(magnitude, "abs_p");
+    out.add_data_vector(re, "re_p");
+    out.add_data_vector(im, "im_p");
+    out.build_patches(*mapping_, fe_->degree, DataOut<3>::curved_inner_cells);
+    std::ofstream file(path);
+    if (!file) throw InputError(path + ": cannot write the VTU file", "choose a writable --vtu directory");
+    out.write_vtu(file);
+  }
+
+ private:
+  Point<3> center_;
+  PmlSpec pml_;
+  LinearSolverKind solver_kind_;
+  Triangulation<3> tria_;
+  std::unique_ptr<FiniteElement<3>> fe_;
+  std::unique_ptr<Mapping<3>> mapping_;
+  Quadrature<3> quadrature_;
+  Quadrature<2> face_quadrature_;
+  DoFHandler<3> dof_handler_;
+  SparsityPattern sparsity_;
+  SparseMatrix<cplx> matrix_;
+  std::unique_ptr<GridTools::Cache<3>> cache_;
+  ZmumpsSymmetricSolver zmumps_;
+  std::unique_ptr<SparseDirectUMFPACK> umfpack_;
+  std::vector<NeumannData> data_;
+  std::vector<Vector<cplx>> solutions_;
+  double k_ = 0;
+  HelmholtzStats stats_;
+};
+
+void check_pml(const PmlSpec& pml, double body_radius) {
+  if (!(pml.inner_radius > body_radius))
+    throw InputError("PML inner radius " + std::to_string(pml.inner_radius) + " m is inside the body (radius " +
+                         std::to_string(body_radius) + " m)",
+                     "start the PML outside the object's bounding sphere");
+  if (!(pml.outer_radius > pml.inner_radius))
+    throw InputError("PML outer radius must exceed its inner radius", "give a PML of positive thickness");
+}
+
+}  // namespace
+
+std::unique_ptr<HelmholtzPmlSolver> HelmholtzPmlSolver::on_concentric_shells(const ShellsMeshSpec& spec,
+                                                                            LinearSolverKind solver) {
+  check_pml(spec.pml, spec.body_radius);
+  if (spec.layer_radii.size() < 2 || std::abs(spec.layer_radii.front() - spec.body_radius) > 1e-12 * spec.body_radius ||
+      std::abs(spec.layer_radii.back() - spec.pml.outer_radius) > 1e-12 * spec.body_radius)
+    throw InputError("shell layer radii must run from the body radius to the PML's outer radius",
+                     "fix the concentric-shell mesh specification");
+  for (size_t i = 1; i < spec.layer_radii.size(); ++i)
+    if (!(spec.layer_radii[i] > spec.layer_radii[i - 1]))
+      throw InputError("shell layer radii must increase", "fix the concentric-shell mesh specification");
+  auto s = std::make_unique<DealiiHelmholtz>(spec.center, spec.pml, solver);
+  s->make_shells_grid(spec);
+  s->setup_system();
+  return s;
+}
+
+std::unique_ptr<HelmholtzPmlSolver> HelmholtzPmlSolver::on_tetrahedra(const TetDomainMesh& mesh,
+                                                                     const Eigen::Vector3d& center,
+                                                                     const PmlSpec& pml, int fe_degree,
+                                                                     LinearSolverKind solver) {
+  auto s = std::make_unique<DealiiHelmholtz>(center, pml, solver);
+  s->make_tet_grid(mesh, fe_degree);
+  s->setup_system();
+  return s;
+}
+
+}  // namespace shellsound::acoustics

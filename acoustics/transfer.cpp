@@ -1,0 +1,636 @@
+#include "acoustics/transfer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "acoustics/acoustic_domain_mesh.h"
+#include "acoustics/ffat_fit.h"
+#include "acoustics/source_hash.h"
+#include "acoustics/spherical_functions.h"
+#include "acoustics/surface_field.h"
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "common/h5.h"
+#include "common/log.h"
+#include "common/mpi_session.h"
+
+namespace shellsound::acoustics {
+
+namespace fs = std::filesystem;
+using cplx = std::complex<double>;
+
+TransferPreset transfer_preset(const std::string& name) {
+  TransferPreset p;
+  p.name = name;
+  if (name == "draft") {
+    p.fe_degree = 2;
+    p.points_per_wavelength = 8;
+    p.max_layer_ratio = 0.35;
+    p.angular_points_per_order = 8;
+    p.min_cells_per_cube_edge = 3;
+    p.sample_radii = 4;
+    p.max_terms = 3;
+    p.fit_tolerance = 1e-2;
+    p.pml_layers = 6;
+    p.angular_tolerance = 0.02;
+    p.expansion_floor = 1e-2;
+  } else if (name == "standard") {
+    // the defaults of TransferPreset
+  } else if (name == "reference") {
+    p.fe_degree = 3;
+    p.points_per_wavelength = 20;
+    p.max_layer_ratio = 0.15;
+    p.angular_points_per_order = 16;
+    p.min_cells_per_cube_edge = 6;
+    p.sample_radii = 7;
+    p.max_terms = 6;
+    p.fit_tolerance = 1e-4;
+    p.pml_layers = 10;
+    p.angular_tolerance = 0.002;
+    p.expansion_floor = 1e-4;
+  } else if (name == "standard-direct") {
+    p.sampling = "fem";
+    p.sample_outer = 2.5;
+  } else {
+    throw InputError("unknown transfer preset '" + name + "'",
+                     "use --preset draft, standard, reference or standard-direct");
+  }
+  return p;
+}
+
+MeshPath parse_mesh_path(const std::string& name) {
+  if (name == "auto") return MeshPath::automatic;
+  if (name == "generic") return MeshPath::generic;
+  if (name == "shells") return MeshPath::shells;
+  throw InputError("unknown mesh path '" + name + "'", "use --mesh-path auto, generic or shells");
+}
+
+const char* to_string(MeshPath path) {
+  switch (path) {
+    case MeshPath::automatic: return "auto";
+    case MeshPath::generic: return "generic";
+    case MeshPath::shells: return "shells";
+  }
+  return "?";
+}
+
+Radiator make_radiator(const TriMesh& surface) {
+  Radiator r;
+  r.surface = surface;
+  const Eigen::Vector3d lo = surface.vertices.colwise().minCoeff(), hi = surface.vertices.colwise().maxCoeff();
+  r.center = 0.5 * (lo + hi);
+  double mean = 0;
+  for (int v = 0; v < surface.num_vertices(); ++v) {
+    const double d = (surface.vertices.row(v).transpose() - r.center).norm();
+    r.bounding_radius = std::max(r.bounding_radius, d);
+    mean += d / surface.num_vertices();
+  }
+  double spread = 0;
+  for (int v = 0; v < surface.num_vertices(); ++v)
+    spread = std::max(spread, std::abs((surface.vertices.row(v).transpose() - r.center).norm() - mean));
+  if (spread <= 5e-3 * mean) r.sphere_radius = mean;
+  return r;
+}
+
+namespace {
+
+// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n).
+void gauss_legendre(int n, std::vector<double>* x, std::vector<double>* w) {
+  x->resize(size_t(n));
+  w->resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 1;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = z;
+      for (int j = 2; j <= n; ++j) {
+        const double p2 = ((2 * j - 1) * z * p1 - (j - 1) * p0) / j;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-15) break;
+    }
+    (*x)[size_t(i)] = z;
+    (*w)[size_t(i)] = 2 / ((1 - z * z) * dp * dp);
+  }
+}
+
+// Degree N of the spherical-harmonic expansion of g on the sphere of radius a holding all but
+// 1e-4 of its energy (1 % in amplitude): Gauss–Legendre in cos θ, trapezoid in φ, exact for degrees ≤ n_max.
+int estimate_angular_degree(const NeumannData& g, const Eigen::Vector3d& center, double a) {
+  const int n_max = 24, nq = n_max + 2, nphi = 2 * n_max + 2;
+  std::vector<double> x, w;
+  gauss_legendre(nq, &x, &w);
+  std::vector<double> energy(n_max + 1, 0.0);
+  std::vector<std::vector<cplx>> values(nq, std::vector<cplx>(nphi));
+  for (int i = 0; i < nq; ++i)
+    for (int j = 0; j < nphi; ++j) {
+      const double theta = std::acos(x[i]), phi = 2 * M_PI * j / nphi;
+      const Eigen::Vector3d n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      values[i][j] = g(center + a * n, n);
+    }
+  for (int n = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m) {
+      cplx c = 0;
+      for (int i = 0; i < nq; ++i)
+        for (int j = 0; j < nphi; ++j)
+          c += w[i] * (2 * M_PI / nphi) * values[i][j] * real_spherical_harmonic(n, m, std::acos(x[i]), 2 * M_PI * j / nphi);
+      energy[n] += std::norm(c);
+    }
+  double total = 0;
+  for (double e : energy) total += e;
+  double cumulative = 0;
+  for (int n = 0; n <= n_max; ++n) {
+    cumulative += energy[n];
+    if (cumulative >= (1 - 1e-4) * total) return n;
+  }
+  return n_max;
+}
+
+// Radii of the hex layer interfaces from a to R_pml and on through the PML: thickness
+// min(p λ / ppw, ratio · r) in the air. In the PML the layers grow geometrically (×1.5) away
+// from R_pml: at low ka a thin PML stretches r̃ = r + (i/k)∫τ steeply right at R_pml
+// (|dr̃/dr| ~ 1/(k L)), and uniform layers reflect there (measured: 16 % error at ka = 0.1 with 4
+// uniform layers, 0.08 % with 16).
+std::vector<double> shell_layer_radii(double a, double r_pml, double r_ext, double h_wave, double ratio,
+                                      int pml_layers) {
+  std::vector<double> radii{a};
+  double r = a;
+  while (r < r_pml) {
+    const double h = std::min(h_wave, ratio * r);
+    const int remaining = int(std::ceil((r_pml - r) / h - 1e-9));
+    r = remaining <= 1 ? r_pml : r + (r_pml - r) / remaining;
+    radii.push_back(r);
+  }
+  const double q = 1.5, L = r_ext - r_pml;
+  const int n = std::max(pml_layers, 2);
+  double t = L * (q - 1) / (std::pow(q, n) - 1);
+  for (int i = 1; i <= n; ++i, t *= q) radii.push_back(i == n ? r_ext : radii.back() + t);
+  return radii;
+}
+
+std::vector<double> geometric_radii(double r0, double r1, int n) {
+  std::vector<double> r(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) r[size_t(i)] = n == 1 ? r0 : r0 * std::pow(r1 / r0, double(i) / (n - 1));
+  return r;
+}
+
+// Samples p(R_i, direction d) [nR, D] at center + R_i d.
+Eigen::MatrixXcd sample_pressure(const HelmholtzPmlSolver& solver, int index, const Eigen::Vector3d& center,
+                                 const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) {
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(radii.size() * directions.size());
+  for (double r : radii)
+    for (const auto& d : directions) points.push_back(center + r * d);
+  const std::vector<cplx> p = solver.pressure(index, points);
+  Eigen::MatrixXcd samples(Eigen::Index(radii.size()), Eigen::Index(directions.size()));
+  for (size_t i = 0; i < radii.size(); ++i)
+    for (size_t d = 0; d < directions.size(); ++d) samples(Eigen::Index(i), Eigen::Index(d)) = p[i * directions.size() + d];
+  return samples;
+}
+
+std::vector<double> real_harmonics_row(int n_max, double theta, double phi) {
+  std::vector<double> y;
+  y.reserve(size_t((n_max + 1) * (n_max + 1)));
+  for (int n = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m) y.push_back(real_spherical_harmonic(n, m, theta, phi));
+  return y;
+}
+
+}  // namespace
+
+// The FEM solution on the sphere R_s expanded in outgoing waves (formulas.md §1.4, §2.2):
+//   c_nm = ∮ p(R_s, ·) Y_nm dΩ / h_n(k R_s),   p(R, θ, φ) = Σ_nm c_nm h_n(kR) Y_nm(θ, φ),
+// exact for R ≥ R_s when every source lies inside R_s. The quadrature (Gauss–Legendre in cos θ
+// times the trapezoid rule in φ) integrates the products exactly up to degree n_max.
+OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, const Eigen::Vector3d& center, double radius,
+                                     double k, int n_max, double noise_floor)
+    : center_(center), radius_(radius), k_(k), n_max_(n_max) {
+  std::vector<double> x, w;
+  const int nq = n_max + 1, nphi = 2 * n_max + 2;
+  gauss_legendre(nq, &x, &w);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < nq; ++i)
+    for (int j = 0; j < nphi; ++j) {
+      const double theta = std::acos(x[size_t(i)]), phi = 2 * M_PI * j / nphi;
+      points.push_back(center + radius * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
+                                                         std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  const std::vector<cplx> p = solver.pressure(0, points);
+  const int Q = (n_max + 1) * (n_max + 1);
+  coefficients_ = Eigen::VectorXcd::Zero(Q);
+  for (int i = 0; i < nq; ++i)
+    for (int j = 0; j < nphi; ++j) {
+      const std::vector<double> y = real_harmonics_row(n_max, std::acos(x[size_t(i)]), 2 * M_PI * j / nphi);
+      const cplx weighted = w[size_t(i)] * (2 * M_PI / nphi) * p[size_t(i * nphi + j)];
+      for (int q = 0; q < Q; ++q) coefficients_[q] += weighted * y[size_t(q)];
+    }
+  const std::vector<cplx> h = spherical_hankel1_upto(n_max, k * radius);
+  // Energy per degree at R_s, before dividing by h_n.
+  std::vector<double> degree_energy(size_t(n_max + 1), 0.0);
+  for (int n = 0, q = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m, ++q) {
+      degree_energy[size_t(n)] += std::norm(coefficients_[q]);
+      coefficients_[q] /= h[size_t(n)];
+    }
+  double total = 0;
+  for (double e : degree_energy) total += e;
+  // Coefficients whose wave at R_s is below the noise floor (relative to the largest) are the
+  // FEM's discretization error, not radiation: dropped, so that the FFAT fit does not turn them
+  // into spurious higher terms.
+  double largest = 0;
+  for (int n = 0, q = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m, ++q) largest = std::max(largest, std::abs(coefficients_[q] * h[size_t(n)]));
+  for (int n = 0, q = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m, ++q)
+      if (std::abs(coefficients_[q] * h[size_t(n)]) < noise_floor * largest) coefficients_[q] = 0;
+  tail_ = total > 0 ? std::sqrt((degree_energy[size_t(n_max)] + (n_max > 0 ? degree_energy[size_t(n_max - 1)] : 0)) / total)
+                    : 0;
+}
+
+// Far field p → Σ c_nm (−i)^{n+1} e^{ikR}/(kR) Y_nm, so W = ∮ |p|²/(2ρc) R² dΩ = Σ |c_nm|² / (2ρck²).
+double OutgoingExpansion::radiated_power(double air_density, double sound_speed) const {
+  return coefficients_.squaredNorm() / (2 * air_density * sound_speed * k_ * k_);
+}
+
+Eigen::MatrixXcd OutgoingExpansion::pressure(const std::vector<double>& radii,
+                                             const std::vector<Eigen::Vector3d>& directions) const {
+  const int Q = int(coefficients_.size());
+  // B(q, i) = c_q h_n(q)(k R_i); p = Y B with Y(d, q) = Y_q(direction d).
+  Eigen::MatrixXcd B(Q, Eigen::Index(radii.size()));
+  for (size_t i = 0; i < radii.size(); ++i) {
+    const std::vector<cplx> h = spherical_hankel1_upto(n_max_, k_ * radii[i]);
+    for (int n = 0, q = 0; n <= n_max_; ++n)
+      for (int m = -n; m <= n; ++m, ++q) B(q, Eigen::Index(i)) = coefficients_[q] * h[size_t(n)];
+  }
+  Eigen::MatrixXd Y(Eigen::Index(directions.size()), Q);
+  for (size_t d = 0; d < directions.size(); ++d) {
+    const auto [theta, phi] = direction_angles(directions[d]);
+    const std::vector<double> y = real_harmonics_row(n_max_, theta, phi);
+    for (int q = 0; q < Q; ++q) Y(Eigen::Index(d), q) = y[size_t(q)];
+  }
+  return (Y.cast<cplx>() * B).transpose();  // [nR, D]
+}
+
+namespace {
+
+// M by leave-one-radius-out prediction: for each M, fit without radius i and predict it; the
+// largest relative misfit over i measures what M costs in extrapolation, not only in residual.
+// The smallest M within 1.2× of the best such error wins.
+FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& samples,
+                             const TransferPreset& preset, int* terms_out) {
+  const int nr = int(radii.size());
+  const int m_max = std::min(preset.max_terms, nr - 2);
+  std::vector<double> loo(size_t(std::max(m_max, 1)), 0.0);
+  for (int m = 1; m <= m_max; ++m) {
+    for (int out = 0; out < nr; ++out) {
+      std::vector<double> r;
+      Eigen::MatrixXcd s(nr - 1, samples.cols());
+      for (int i = 0, row = 0; i < nr; ++i)
+        if (i != out) {
+          r.push_back(radii[size_t(i)]);
+          s.row(row++) = samples.row(i);
+        }
+      const FfatFit f = fit_ffat(k, r, s, m);
+      const double x = 1 / (k * radii[size_t(out)]);
+      Eigen::RowVectorXcd predicted = Eigen::RowVectorXcd::Zero(samples.cols());
+      for (int j = 0; j < m; ++j) predicted += f.psi.row(j) * std::pow(x, j);
+      predicted *= spherical_hankel1(0, k * radii[size_t(out)]);
+      const double scale = samples.row(out).norm();
+      loo[size_t(m - 1)] = std::max(loo[size_t(m - 1)], scale > 0 ? (predicted - samples.row(out)).norm() / scale : 0);
+    }
+  }
+  const double best = *std::min_element(loo.begin(), loo.end());
+  int m = 1;
+  while (m < m_max && loo[size_t(m - 1)] > std::max(1.2 * best, 0.1 * preset.fit_tolerance)) ++m;
+  *terms_out = std::max(m, 1);
+  return fit_ffat(k, radii, samples, *terms_out);
+}
+
+}  // namespace
+
+ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
+                          int angular_degree, const std::string& vtu_path) {
+  const double t_start = wall_seconds();
+  const TransferPreset& P = options.preset;
+  const double c = options.medium.sound_speed;
+  if (!(omega > 0) || !std::isfinite(omega))
+    throw InputError("a mode at " + std::to_string(omega / (2 * M_PI)) + " Hz cannot radiate",
+                     "remove rigid or zero-frequency modes from the modal model");
+  const double k = omega / c, lambda = 2 * M_PI / k;
+  const double a = radiator.bounding_radius;
+  const bool multipole = P.sampling == "multipole";
+
+  MeshPath path = options.mesh_path;
+  if (path == MeshPath::automatic) path = radiator.sphere_radius > 0 ? MeshPath::shells : MeshPath::generic;
+  if (path == MeshPath::shells && radiator.sphere_radius <= 0)
+    throw InputError("--mesh-path shells needs a sphere-like object (all vertices within 0.5 % of one radius)",
+                     "use --mesh-path generic (or auto) for this object");
+
+  ModeTransfer out;
+  out.path = path;
+  // With multipole sampling the shells cost nothing, so at low ka they reach out to kR = 20,
+  // where Ψ1 dominates the samples: close in, the fit would extract the far field from
+  // samples dominated by (kR)^{-n} near-field terms and amplify their errors.
+  const double r_outer = multipole ? std::max(P.sample_outer * a, 20.0 / k) : P.sample_outer * a;
+  const std::vector<double> radii = geometric_radii(P.sample_inner * a, r_outer, P.sample_radii);
+  PmlSpec pml;
+  pml.profile = P.pml_profile;
+  pml.inner_radius = (multipole ? P.projection_radius : P.sample_outer) * a * (1 + P.pml_gap);
+  pml.outer_radius = pml.inner_radius + P.pml_thickness * a;
+  const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
+
+  std::unique_ptr<HelmholtzPmlSolver> solver;
+  if (path == MeshPath::shells) {
+    out.angular_degree = angular_degree >= 0 ? angular_degree : estimate_angular_degree(g, radiator.center, a);
+    ShellsMeshSpec spec;
+    spec.center = radiator.center;
+    spec.body_radius = radiator.sphere_radius;
+    spec.fe_degree = P.fe_degree;
+    spec.pml = pml;
+    spec.layer_radii = shell_layer_radii(spec.body_radius, pml.inner_radius, pml.outer_radius, h_wave,
+                                         P.max_layer_ratio, P.pml_layers);
+    // Angle per cell ≈ (π/2)/s; nodes per angular wavelength 2π/N = 4 s p / N ≥ points-per-order,
+    // and the tangential size at R_pml no coarser than the wavelength allows for modes that
+    // radiate (N ≥ ka).
+    const int n_eff = std::max(out.angular_degree, 1);
+    const int s_order = int(std::ceil(P.angular_points_per_order * n_eff / (4.0 * P.fe_degree)));
+    const int s_wave = int(std::ceil((M_PI / 2) * std::min(k * a, double(n_eff)) / k / h_wave));
+    spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
+    solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
+  } else {
+    out.angular_degree = angular_degree >= 0 ? angular_degree : int(std::ceil(k * a)) + 2;
+    AcousticDomainSpec spec;
+    spec.center = radiator.center;
+    spec.pml_inner_radius = pml.inner_radius;
+    spec.outer_radius = pml.outer_radius;
+    spec.wavelength = lambda;
+    spec.points_per_wavelength = P.points_per_wavelength;
+    spec.element_order = P.fe_degree;
+    spec.pml_layers = P.pml_layers;
+    // Near the object fields vary on the object's scale: refine there (graded away from it).
+    spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_wave);
+    const TetDomainMesh mesh = make_acoustic_domain(radiator.surface, spec);
+    solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, P.fe_degree, options.solver);
+  }
+
+  // Refuse, before factorizing, a job that will not fit.
+  const double need = solver->estimate_factor_bytes(), have = available_memory_bytes();
+  if (have > 0 && need > 0.8 * have) {
+    std::ostringstream s;
+    s << "the acoustic solve at " << omega / (2 * M_PI) << " Hz needs about " << need / 1e9 << " GB for "
+      << solver->unknowns() << " unknowns; this machine has " << have / 1e9 << " GB available";
+    throw InputError(s.str(), "use --preset draft, fewer or lower modes (--fmax when computing modes), or a machine "
+                              "with more memory");
+  }
+  solver->factorize(k, c);
+  solver->solve({g});
+  out.stats = solver->stats();
+  out.surface_power = solver->radiated_power(0, omega, options.medium.air_density);
+  out.radiated_power = out.surface_power;
+  if (!vtu_path.empty()) solver->write_vtu(0, vtu_path);
+
+  // Held-out directions: a fixed pseudo-random set, fitted directly, against the grid's
+  // bilinear interpolation of Ψ1.
+  std::mt19937 rng(options.seed);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::Vector3d> held_out(48);
+  for (auto& d : held_out) d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  std::unique_ptr<OutgoingExpansion> expansion;
+  if (multipole) {
+    expansion = std::make_unique<OutgoingExpansion>(*solver, radiator.center, P.projection_radius * a, k,
+                                                    std::min(out.angular_degree + int(std::ceil(1.5 * k * a)) + 6, 40),
+                                                    P.expansion_floor);
+    out.expansion_tail = expansion->tail_fraction();
+    // W from the far-field flux of the expansion: at low ka the surface integral ½Re∮p v̄_n takes
+    // the small real part of a mostly reactive p and loses digits (the two agree by energy
+    // conservation; both are reported).
+    out.radiated_power = expansion->radiated_power(options.medium.air_density, c);
+  }
+  auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
+    return multipole ? expansion->pressure(radii, directions)
+                     : sample_pressure(*solver, 0, radiator.center, radii, directions);
+  };
+  const Eigen::MatrixXcd held_samples = shells_pressure(held_out);
+
+  // Angular grid: start from the data's degree (≈ 4 nodes per angular wavelength in θ), double
+  // until the held-out error is met.
+  int ntheta = std::max(9, 2 * (out.angular_degree + 2) + 1);
+  FfatModeMap& map = out.map;
+  for (int refinement = 0;; ++refinement) {
+    const int nphi = 2 * (ntheta - 1);
+    const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(ntheta, nphi);
+    const Eigen::MatrixXcd samples = shells_pressure(directions);
+    int terms = options.terms;
+    const FfatFit fit = terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, &terms);
+    map.frequency_hz = omega / (2 * M_PI);
+    map.wavenumber = k;
+    map.theta = ffat_theta_grid(ntheta);
+    map.phi = ffat_phi_grid(nphi);
+    map.radii = radii;
+    map.psi.assign(size_t(terms), Eigen::MatrixXcd(ntheta, nphi));
+    for (int j = 0; j < terms; ++j)
+      for (int t = 0; t < ntheta; ++t)
+        for (int f = 0; f < nphi; ++f) map.psi[size_t(j)](t, f) = fit.psi(j, t * nphi + f);
+    map.fit_residual = fit.relative_residual;
+    map.fit_condition = fit.condition;
+    map.unknowns = out.stats.unknowns;
+    out.extra_term = terms >= 2 ? extra_term_contribution(fit, k, radii, samples) : 0.0;
+
+    const FfatFit direct = fit_ffat(k, radii, held_samples, terms);
+    double err = 0, scale = 0;
+    for (size_t d = 0; d < held_out.size(); ++d) {
+      const auto [theta, phi] = direction_angles(held_out[d]);
+      err = std::max(err, std::abs(map.psi_at(1, theta, phi) - direct.psi(0, Eigen::Index(d))));
+      scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
+    }
+    out.angular_error = scale > 0 ? err / scale : 0;
+    if (out.angular_error <= P.angular_tolerance || refinement >= P.max_grid_refinements) break;
+    ntheta = 2 * ntheta - 1;
+  }
+  if (out.angular_error > P.angular_tolerance)
+    spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} grid "
+             "refinements",
+             map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
+  out.seconds = wall_seconds() - t_start;
+  map.solve_seconds = out.seconds;
+  return out;
+}
+
+namespace {
+
+// Identity of the arguments a finished mode depends on: a rerun reuses a sidecar mode only
+// when this matches.
+std::string options_key(const TransferOptions& o, const std::string& source_sha) {
+  const TransferPreset& p = o.preset;
+  std::ostringstream s;
+  s.precision(17);
+  s << source_sha << '|' << p.name << '|' << p.fe_degree << '|' << p.points_per_wavelength << '|'
+    << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
+    << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
+    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|'
+    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << to_string(o.mesh_path) << '|'
+    << to_string(o.solver) << '|' << o.terms << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
+  return s.str();
+}
+
+std::string sidecar_mode_path(const std::string& dir, int i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "mode_%05d.h5", i);
+  return (fs::path(dir) / name).string();
+}
+
+bool read_sidecar_mode(const std::string& path, const std::string& key, FfatModeMap* map, double* damping) {
+  if (!fs::exists(path)) return false;
+  try {
+    const h5::File f = h5::File::open_read(path);
+    if (!f.has_attr("/", "options_key") || f.attr_string("/", "options_key") != key) return false;
+    *map = read_ffat_mode(f, 0);
+    *damping = f.attr_double("/", "radiation_damping");
+    return true;
+  } catch (const std::exception&) {
+    return false;  // a damaged sidecar mode is recomputed
+  }
+}
+
+}  // namespace
+
+void run_transfer(const std::string& modes_path, const std::string& out_path, const TransferOptions& options,
+                  TransferReport* report) {
+  TransferReport local;
+  if (!report) report = &local;
+  *report = TransferReport();
+  require_writable_output(out_path);
+  const ModalModel model = read_modal_model(modes_path);
+  const int r = model.num_modes();
+  if (r == 0) throw InputError(modes_path + ": the modal model has no modes", "compute modes with `shellsound modes`");
+  for (int i = 0; i < r; ++i) {
+    const double f = model.frequency_hz(i);
+    if (!(f > 0) || !std::isfinite(f))
+      throw InputError(modes_path + ": mode " + std::to_string(i) + " has frequency " + std::to_string(f) +
+                           " Hz (zero, negative or NaN)",
+                       "remove rigid and invalid modes from /modes (a free body's 6 rigid modes must not be stored)");
+    if (!model.shapes[size_t(i)].allFinite())
+      throw InputError(modes_path + ": mode " + std::to_string(i) + " has NaN or infinite entries in /modes/shapes",
+                       "recompute the modal model");
+  }
+  if (!model.closed)
+    throw InputError(modes_path + ": the object is an open shell; two-sided radiation of open shells is not "
+                                  "implemented yet",
+                     "use a closed surface (open shells: see the README's roadmap)");
+
+  const std::string sha = source_modes_sha256(model);
+  const std::string key = options_key(options, sha);
+  const std::string sidecar = out_path + ".partial";
+  const int rank = mpi_rank(), size = mpi_size();
+  if (rank == 0) {
+    fs::create_directories(sidecar);
+    // The sidecar belongs to one modal model: refuse to mix.
+    const std::string manifest = (fs::path(sidecar) / "source_modes_sha256").string();
+    if (fs::exists(manifest)) {
+      std::ifstream in(manifest);
+      std::string old;
+      in >> old;
+      if (old != sha)
+        throw InputError(sidecar + " holds modes of a different modal model (sha256 " + old.substr(0, 12) +
+                             "..., this one " + sha.substr(0, 12) + "...)",
+                         "delete " + sidecar + " or write to another output path");
+    } else {
+      write_atomically(manifest, [&](const std::string& tmp) { std::ofstream(tmp) << sha << '\n'; });
+    }
+  }
+  mpi_barrier();
+
+  const Radiator radiator = make_radiator(model.mesh);
+  const SurfaceLocator locator(model.mesh);
+  int reused = 0, mine = 0;
+  for (int i = rank; i < r; i += size) ++mine;
+  spdlog::info("transfer: {} modes, rank {} of {} solves modes {}, {}, ... ({} of them)", r, rank, size, rank,
+           rank + size, mine);
+  Progress progress("transfer", mine, 0.0);
+  long done = 0;
+  for (int i = rank; i < r; i += size) {
+    const std::string path = sidecar_mode_path(sidecar, i);
+    FfatModeMap cached;
+    double damping = 0;
+    if (read_sidecar_mode(path, key, &cached, &damping)) {
+      ++reused;
+      ++report->reused;
+      progress.update(++done);
+      continue;
+    }
+    if (options.stop_after > 0 && report->solved >= options.stop_after) {
+      spdlog::info("transfer: stopped after {} new modes as asked; rerun to finish ({} is kept)",
+                   report->solved, sidecar);
+      break;
+    }
+    const double omega = std::sqrt(model.eigenvalues[i]);
+    const RowMatrixX3d& shape = model.shapes[size_t(i)];
+    const double rho = options.medium.air_density;
+    // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions).
+    const NeumannData g = [&](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+      return cplx(rho * omega * omega * locator.normal_component(shape, x));
+    };
+    std::string vtu;
+    if (!options.vtu_dir.empty() &&
+        (options.vtu_modes.empty() ||
+         std::find(options.vtu_modes.begin(), options.vtu_modes.end(), i) != options.vtu_modes.end())) {
+      fs::create_directories(options.vtu_dir);
+      char name[40];
+      std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
+      vtu = (fs::path(options.vtu_dir) / name).string();
+    }
+    const ModeTransfer t = transfer_one(radiator, omega, g, options, -1, vtu);
+    damping = 2 * t.radiated_power / (omega * omega);  // d_rad = 2W/ω² (DESIGN.md)
+    spdlog::info("mode {} ({:.1f} Hz, {} path): {} unknowns, {:.1f} s, M = {}, grid {}x{}, fit residual {:.1e}, "
+             "d_rad {:.3e} 1/s",
+             i, t.map.frequency_hz, to_string(t.path), t.stats.unknowns, t.seconds, t.map.terms(),
+             t.map.theta.size(), t.map.phi.size(), t.map.fit_residual, damping);
+    write_atomically(path, [&](const std::string& tmp) {
+      h5::File f = h5::File::create(tmp);
+      f.set_attr("/", "options_key", key);
+      f.set_attr("/", "radiation_damping", damping);
+      write_ffat_mode(f, 0, t.map);
+    });
+    ++report->solved;
+    progress.update(++done);
+  }
+  spdlog::info("transfer: reused {} of {} modes", reused, mine);
+  mpi_barrier();
+  if (options.stop_after > 0 && report->reused + report->solved < mine) return;
+  if (rank != 0) return;
+
+  FfatMaps maps;
+  maps.center = radiator.center;
+  maps.bounding_radius = radiator.bounding_radius;
+  maps.sound_speed = options.medium.sound_speed;
+  maps.air_density = options.medium.air_density;
+  maps.source_modes_sha256 = sha;
+  maps.code_version = SHELLSOUND_VERSION;
+  maps.provenance["preset"] = options.preset.name;
+  maps.provenance["mesh_path"] = to_string(options.mesh_path);
+  maps.provenance["solver"] = to_string(options.solver);
+  maps.provenance["pml_profile"] = to_string(options.preset.pml_profile);
+  maps.provenance["mpi_ranks"] = std::to_string(size);
+  for (int i = 0; i < r; ++i) {
+    FfatModeMap map;
+    double damping = 0;
+    if (!read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &map, &damping))
+      throw NumericalError("transfer: mode " + std::to_string(i) + " is missing from " + sidecar +
+                           " after all ranks finished");
+    maps.modes.push_back(std::move(map));
+    maps.radiation_damping.push_back(damping);
+  }
+  write_ffat_file(maps, out_path);
+  fs::remove_all(sidecar);
+  report->complete = true;
+  spdlog::info("transfer: wrote {} ({} modes, {:.1f} MB of maps)", out_path, r, ffat_bytes(maps) / 1e6);
+}
+
+}  // namespace shellsound::acoustics

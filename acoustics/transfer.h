@@ -1,0 +1,128 @@
+#pragma once
+// Acoustic transfer of a modal model: for every mode, the exterior radiation problem with
+// Neumann data ρω²(φ·n) at unit modal amplitude, solved by FEM + PML (helmholtz_pml.h), sampled
+// on concentric spheres, fitted by an M-term FFAT expansion (ffat_fit.h) and stored as maps
+// (ffat_map.h), plus the radiation damping d_rad = 2W/ω² (DESIGN.md).
+//
+//   shellsound transfer obj.modes.h5 -o obj.ffat.h5 [--preset draft|standard|reference]
+//                      [--mesh-path auto|generic|shells] [--solver zmumps|umfpack] [--vtu DIR]
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "acoustics/analytic_radiators.h"
+#include "acoustics/ffat_map.h"
+#include "acoustics/helmholtz_pml.h"
+#include "meshes/tri_mesh.h"
+#include "modal/modal_model.h"
+
+namespace shellsound::acoustics {
+
+// Every parameter that trades accuracy for time, named (DESIGN.md, "Accuracy costs time").
+// Radii are in units of the object's bounding radius a.
+struct TransferPreset {
+  std::string name;
+  int fe_degree = 2;                   // Q_p hexes (shells path) / P_p tetrahedra (generic path)
+  double points_per_wavelength = 12;   // nodes per wavelength, radially (and in the generic mesh)
+  double max_layer_ratio = 0.15;       // near field: layer thickness ≤ this × r (fields vary like r^{-n-1})
+  double angular_points_per_order = 12;// nodes per angular wavelength 2π/N of the Neumann data's degree N
+  int min_cells_per_cube_edge = 4;
+  // How the shells' pressure is obtained:
+  //   "multipole": the FEM solution on one sphere R_s = projection_radius·a is expanded in outgoing
+  //     spherical waves, p = Σ c_nm h_n(kR) Y_nm (exact outside the sources' sphere, §2.2), which
+  //     gives the pressure on shells at any radius; the FEM domain ends just beyond R_s.
+  //   "fem": every shell is sampled from the FEM solution, so the domain reaches sample_outer.
+  std::string sampling = "multipole";
+  double projection_radius = 1.25;     // R_s (× a), multipole sampling
+  double expansion_floor = 1e-3;       // waves below this × the largest at R_s are FEM error: dropped
+  double sample_inner = 1.25, sample_outer = 6.0;  // FFAT sample radii span (× a), geometric
+  int sample_radii = 6;                // nR ≥ M+1
+  int max_terms = 5;                   // M ≤ min(max_terms, nR − 1), chosen per mode by the fit residual
+  double fit_tolerance = 1e-3;         // accept the smallest M whose relative fit residual is below this
+  double pml_gap = 0.05;               // PML starts at sample_outer·(1 + gap)
+  double pml_thickness = 0.5;          // × a
+  int pml_layers = 8;                  // geometric, ×1.5 away from R_pml
+  PmlProfile pml_profile = PmlProfile::bermudez;
+  double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
+  int max_grid_refinements = 3;
+};
+// "draft", "standard", "reference" (multipole sampling) or "standard-direct" (the standard
+// discretization with every shell sampled from a larger FEM domain); InputError otherwise.
+TransferPreset transfer_preset(const std::string& name);
+
+enum class MeshPath { automatic, generic, shells };
+MeshPath parse_mesh_path(const std::string& name);
+const char* to_string(MeshPath path);
+
+struct TransferOptions {
+  TransferPreset preset = transfer_preset("standard");
+  MeshPath mesh_path = MeshPath::automatic;
+  LinearSolverKind solver = LinearSolverKind::zmumps;
+  Medium medium;
+  std::string vtu_dir;         // empty: none
+  std::vector<int> vtu_modes;  // modes to write (empty with vtu_dir: all)
+  unsigned seed = 12345;       // held-out directions
+  int terms = 0;               // FFAT terms M: 0 chooses per mode by the fit residual
+  int stop_after = 0;          // stop (output not written, sidecar kept) after this many new solves; 0: never
+};
+
+// What radiates: a closed surface about `center`, with bounding radius `bounding_radius`.
+struct Radiator {
+  TriMesh surface;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double bounding_radius = 0;
+  // Shells path: the surface is a sphere of this radius about center (0: not sphere-like).
+  double sphere_radius = 0;
+};
+// Bounding sphere (box centre, farthest vertex) and sphere-likeness (all vertices within 0.5 %
+// of their mean radius).
+Radiator make_radiator(const TriMesh& surface);
+
+// The outgoing spherical-wave expansion of a solved field beyond a sphere R_s (see transfer.cpp).
+class OutgoingExpansion {
+ public:
+  OutgoingExpansion(const HelmholtzPmlSolver& solver, const Eigen::Vector3d& center, double radius, double k,
+                    int n_max, double noise_floor);
+  // p at center + R_i d, [nR, D].
+  Eigen::MatrixXcd pressure(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) const;
+  // sqrt of the energy share of the two highest degrees at R_s: the truncation's size.
+  double tail_fraction() const { return tail_; }
+  // Power radiated to infinity (W): the far-field flux Σ |c_nm|² / (2ρck²).
+  double radiated_power(double air_density, double sound_speed) const;
+
+ private:
+  Eigen::Vector3d center_;
+  double radius_, k_;
+  int n_max_;
+  Eigen::VectorXcd coefficients_;  // c_nm, (n, m) in the order n = 0.., m = −n..n
+  double tail_ = 0;
+};
+
+struct ModeTransfer {
+  FfatModeMap map;
+  double radiated_power = 0;  // W at the given Neumann data (watts): far-field flux (multipole) or surface
+  double surface_power = 0;   // ½ Re ∮ p v̄_n dS on the body, for comparison
+  HelmholtzStats stats;
+  double angular_error = 0;   // held-out |Ψ1| interpolation error of the chosen grid
+  double extra_term = 0;      // contribution of the M-th term at the sample radii (relative)
+  int angular_degree = 0;     // the Neumann data's estimated spherical-harmonic degree
+  double expansion_tail = 0;  // multipole sampling: OutgoingExpansion::tail_fraction
+  MeshPath path = MeshPath::shells;
+  double seconds = 0;
+};
+
+// One mode (or one Neumann datum) at angular frequency omega. `angular_degree` < 0: estimated
+// from the Neumann data (shells path) or from ka (generic path).
+ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
+                          int angular_degree = -1, const std::string& vtu_path = "");
+
+// The whole command: modes spread over MPI ranks, finished modes kept in `out_path.partial/`
+// and reused by a rerun with the same arguments, the output written atomically by rank 0.
+struct TransferReport {
+  int reused = 0, solved = 0;  // on this rank
+  bool complete = false;       // the output file was written
+};
+void run_transfer(const std::string& modes_path, const std::string& out_path, const TransferOptions& options,
+                  TransferReport* report = nullptr);
+
+}  // namespace shellsound::acoustics
