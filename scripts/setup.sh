@@ -10,7 +10,8 @@ packages=(
   libhdf5-openmpi-dev                            # the HDF5 that deal.II links (never the serial one too)
   libdeal.ii-dev libmumps-dev
   libfftw3-dev libsndfile1-dev libbullet-dev
-  libcli11-dev nlohmann-json3-dev libspdlog-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libssl-dev   # libssl: SHA-256 of modal models
+  openmpi-bin                                    # mpirun -np N shellsound transfer ...
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy python3-h5py       # the README's h5py examples and the reference checks
 )
