@@ -200,8 +200,9 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
       analyze_pattern();
       return zmumps_.estimated_factor_bytes();
     }
-    // UMFPACK has no cheap a-priori estimate: fill grows like n^{4/3} for 3-D meshes; the
-    // constant was fitted to this solver's measured LU sizes (16 bytes per complex entry).
+    // UMFPACK has no cheap a-priori estimate: a rough fill model, n^{4/3} growth for 3-D meshes
+    // with an assumed (not fitted) constant, 16 bytes per complex entry. Only the memory refusal
+    // uses it.
     const double n = double(stats_.unknowns);
     return 16.0 * 60.0 * std::pow(n, 4.0 / 3.0) * std::pow(fe_->degree, 1.0);
   }
@@ -262,7 +263,6 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   }
 
   void factorize(double k, double sound_speed) override {
-    k_ = k;
     assemble(k);
     const double t0 = wall_seconds();
     if (solver_kind_ == LinearSolverKind::zmumps) {
@@ -427,7 +427,6 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   std::unique_ptr<SparseDirectUMFPACK> umfpack_;
   std::vector<NeumannData> data_;
   std::vector<Vector<cplx>> solutions_;
-  double k_ = 0;
   HelmholtzStats stats_;
 };
 
