@@ -121,28 +121,56 @@ void gauss_legendre(int n, std::vector<double>* x, std::vector<double>* w) {
   }
 }
 
+// Real orthonormal harmonics Y_nm(θ, φ) for n ≤ n_max, in the order n = 0.., m = −n..n.
+std::vector<double> real_harmonics_row(int n_max, double theta, double phi) {
+  std::vector<double> y;
+  y.reserve(size_t((n_max + 1) * (n_max + 1)));
+  for (int n = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m) y.push_back(real_spherical_harmonic(n, m, theta, phi));
+  return y;
+}
+
+// Gauss–Legendre in cos θ (nq nodes) times the trapezoid rule in φ (2 n_max + 2 nodes): exact for
+// products of harmonics of degree ≤ n_max when nq ≥ n_max + 1.
+struct SphereQuadrature {
+  int n_max, nq, nphi;
+  std::vector<double> x, w;
+  SphereQuadrature(int n_max_, int nq_) : n_max(n_max_), nq(nq_), nphi(2 * n_max_ + 2) { gauss_legendre(nq, &x, &w); }
+  double theta(int i) const { return std::acos(x[size_t(i)]); }
+  double phi(int j) const { return 2 * M_PI * j / nphi; }
+  // Unit directions of the nodes, θ-major.
+  std::vector<Eigen::Vector3d> directions() const {
+    std::vector<Eigen::Vector3d> d;
+    for (int i = 0; i < nq; ++i)
+      for (int j = 0; j < nphi; ++j)
+        d.emplace_back(std::sin(theta(i)) * std::cos(phi(j)), std::sin(theta(i)) * std::sin(phi(j)), std::cos(theta(i)));
+    return d;
+  }
+  // c_nm = ∮ f Y_nm dΩ from f at directions(), (n, m) in real_harmonics_row's order.
+  std::vector<cplx> project(const std::vector<cplx>& f) const {
+    const int Q = (n_max + 1) * (n_max + 1);
+    std::vector<cplx> c(size_t(Q), 0.0);
+    for (int i = 0; i < nq; ++i)
+      for (int j = 0; j < nphi; ++j) {
+        const cplx weighted = w[size_t(i)] * (2 * M_PI / nphi) * f[size_t(i * nphi + j)];
+        const std::vector<double> y = real_harmonics_row(n_max, theta(i), phi(j));
+        for (int q = 0; q < Q; ++q) c[size_t(q)] += weighted * y[size_t(q)];
+      }
+    return c;
+  }
+};
+
 // Degree N of the spherical-harmonic expansion of g on the sphere of radius a holding all but
 // 1e-4 of its energy (1 % in amplitude): Gauss–Legendre in cos θ, trapezoid in φ, exact for degrees ≤ n_max.
 int estimate_angular_degree(const NeumannData& g, const Eigen::Vector3d& center, double a) {
-  const int n_max = 24, nq = n_max + 2, nphi = 2 * n_max + 2;
-  std::vector<double> x, w;
-  gauss_legendre(nq, &x, &w);
-  std::vector<double> energy(n_max + 1, 0.0);
-  std::vector<std::vector<cplx>> values(nq, std::vector<cplx>(nphi));
-  for (int i = 0; i < nq; ++i)
-    for (int j = 0; j < nphi; ++j) {
-      const double theta = std::acos(x[i]), phi = 2 * M_PI * j / nphi;
-      const Eigen::Vector3d n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
-      values[i][j] = g(center + a * n, n);
-    }
-  for (int n = 0; n <= n_max; ++n)
-    for (int m = -n; m <= n; ++m) {
-      cplx c = 0;
-      for (int i = 0; i < nq; ++i)
-        for (int j = 0; j < nphi; ++j)
-          c += w[i] * (2 * M_PI / nphi) * values[i][j] * real_spherical_harmonic(n, m, std::acos(x[i]), 2 * M_PI * j / nphi);
-      energy[n] += std::norm(c);
-    }
+  const int n_max = 24;
+  const SphereQuadrature quadrature(n_max, n_max + 2);
+  std::vector<cplx> values;
+  for (const Eigen::Vector3d& n : quadrature.directions()) values.push_back(g(center + a * n, n));
+  const std::vector<cplx> c = quadrature.project(values);
+  std::vector<double> energy(size_t(n_max + 1), 0.0);
+  for (int n = 0, q = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m, ++q) energy[size_t(n)] += std::norm(c[size_t(q)]);
   double total = 0;
   for (double e : energy) total += e;
   double cumulative = 0;
@@ -195,13 +223,6 @@ Eigen::MatrixXcd sample_pressure(const HelmholtzPmlSolver& solver, int index, co
   return samples;
 }
 
-std::vector<double> real_harmonics_row(int n_max, double theta, double phi) {
-  std::vector<double> y;
-  y.reserve(size_t((n_max + 1) * (n_max + 1)));
-  for (int n = 0; n <= n_max; ++n)
-    for (int m = -n; m <= n; ++m) y.push_back(real_spherical_harmonic(n, m, theta, phi));
-  return y;
-}
 
 }  // namespace
 
@@ -209,28 +230,14 @@ std::vector<double> real_harmonics_row(int n_max, double theta, double phi) {
 //   c_nm = ∮ p(R_s, ·) Y_nm dΩ / h_n(k R_s),   p(R, θ, φ) = Σ_nm c_nm h_n(kR) Y_nm(θ, φ),
 // exact for R ≥ R_s when every source lies inside R_s. The quadrature (Gauss–Legendre in cos θ
 // times the trapezoid rule in φ) integrates the products exactly up to degree n_max.
-OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, const Eigen::Vector3d& center, double radius,
-                                     double k, int n_max, double noise_floor)
+OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index, const Eigen::Vector3d& center,
+                                     double radius, double k, int n_max, double noise_floor)
     : center_(center), radius_(radius), k_(k), n_max_(n_max) {
-  std::vector<double> x, w;
-  const int nq = n_max + 1, nphi = 2 * n_max + 2;
-  gauss_legendre(nq, &x, &w);
+  const SphereQuadrature quadrature(n_max, n_max + 1);
   std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < nq; ++i)
-    for (int j = 0; j < nphi; ++j) {
-      const double theta = std::acos(x[size_t(i)]), phi = 2 * M_PI * j / nphi;
-      points.push_back(center + radius * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
-                                                         std::sin(theta) * std::sin(phi), std::cos(theta)));
-    }
-  const std::vector<cplx> p = solver.pressure(0, points);
-  const int Q = (n_max + 1) * (n_max + 1);
-  coefficients_ = Eigen::VectorXcd::Zero(Q);
-  for (int i = 0; i < nq; ++i)
-    for (int j = 0; j < nphi; ++j) {
-      const std::vector<double> y = real_harmonics_row(n_max, std::acos(x[size_t(i)]), 2 * M_PI * j / nphi);
-      const cplx weighted = w[size_t(i)] * (2 * M_PI / nphi) * p[size_t(i * nphi + j)];
-      for (int q = 0; q < Q; ++q) coefficients_[q] += weighted * y[size_t(q)];
-    }
+  for (const Eigen::Vector3d& d : quadrature.directions()) points.push_back(center + radius * d);
+  const std::vector<cplx> c = quadrature.project(solver.pressure(index, points));
+  coefficients_ = Eigen::Map<const Eigen::VectorXcd>(c.data(), Eigen::Index(c.size()));
   const std::vector<cplx> h = spherical_hankel1_upto(n_max, k * radius);
   // Energy per degree at R_s, before dividing by h_n.
   std::vector<double> degree_energy(size_t(n_max + 1), 0.0);
@@ -315,8 +322,9 @@ FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const E
 
 }  // namespace
 
-ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
-                          int angular_degree, const std::string& vtu_path) {
+std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
+                                         const TransferOptions& options, int angular_degree,
+                                         const std::vector<std::string>& vtu_paths) {
   const double t_start = wall_seconds();
   const TransferPreset& P = options.preset;
   const double c = options.medium.sound_speed;
@@ -333,8 +341,16 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
     throw InputError("--mesh-path shells needs a sphere-like object (all vertices within 0.5 % of one radius)",
                      "use --mesh-path generic (or auto) for this object");
 
-  ModeTransfer out;
-  out.path = path;
+  // One mesh and one factorization serve every datum (a degenerate multiplet): the mesh is
+  // sized for the highest angular degree among them.
+  const size_t count = data.size();
+  std::vector<ModeTransfer> results(count);
+  int degree = angular_degree;
+  if (degree < 0) {
+    degree = path == MeshPath::generic ? int(std::ceil(k * a)) + 2 : 0;
+    if (path == MeshPath::shells)
+      for (const NeumannData& g : data) degree = std::max(degree, estimate_angular_degree(g, radiator.center, a));
+  }
   // With multipole sampling the shells cost nothing, so at low ka they reach out to kR = 20,
   // where Ψ1 dominates the samples: close in, the fit would extract the far field from
   // samples dominated by (kR)^{-n} near-field terms and amplify their errors.
@@ -348,7 +364,6 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
 
   std::unique_ptr<HelmholtzPmlSolver> solver;
   if (path == MeshPath::shells) {
-    out.angular_degree = angular_degree >= 0 ? angular_degree : estimate_angular_degree(g, radiator.center, a);
     ShellsMeshSpec spec;
     spec.center = radiator.center;
     spec.body_radius = radiator.sphere_radius;
@@ -359,13 +374,12 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
     // Angle per cell ≈ (π/2)/s; nodes per angular wavelength 2π/N = 4 s p / N ≥ points-per-order,
     // and the tangential size at R_pml no coarser than the wavelength allows for modes that
     // radiate (N ≥ ka).
-    const int n_eff = std::max(out.angular_degree, 1);
+    const int n_eff = std::max(degree, 1);
     const int s_order = int(std::ceil(P.angular_points_per_order * n_eff / (4.0 * P.fe_degree)));
     const int s_wave = int(std::ceil((M_PI / 2) * std::min(k * a, double(n_eff)) / k / h_wave));
     spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
     solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
   } else {
-    out.angular_degree = angular_degree >= 0 ? angular_degree : int(std::ceil(k * a)) + 2;
     AcousticDomainSpec spec;
     spec.center = radiator.center;
     spec.pml_inner_radius = pml.inner_radius;
@@ -390,11 +404,7 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
                               "with more memory");
   }
   solver->factorize(k, c);
-  solver->solve({g});
-  out.stats = solver->stats();
-  out.surface_power = solver->radiated_power(0, omega, options.medium.air_density);
-  out.radiated_power = out.surface_power;
-  if (!vtu_path.empty()) solver->write_vtu(0, vtu_path);
+  solver->solve(data);
 
   // Held-out directions: a fixed pseudo-random set, fitted directly, against the grid's
   // bilinear interpolation of Ψ1.
@@ -402,65 +412,82 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
   std::normal_distribution<double> normal;
   std::vector<Eigen::Vector3d> held_out(48);
   for (auto& d : held_out) d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-  std::unique_ptr<OutgoingExpansion> expansion;
-  if (multipole) {
-    expansion = std::make_unique<OutgoingExpansion>(*solver, radiator.center, P.projection_radius * a, k,
-                                                    std::min(out.angular_degree + int(std::ceil(1.5 * k * a)) + 6, 40),
-                                                    P.expansion_floor);
-    out.expansion_tail = expansion->tail_fraction();
-    // W from the far-field flux of the expansion: at low ka the surface integral ½Re∮p v̄_n takes
-    // the small real part of a mostly reactive p and loses digits (the two agree by energy
-    // conservation; both are reported).
-    out.radiated_power = expansion->radiated_power(options.medium.air_density, c);
-  }
-  auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
-    return multipole ? expansion->pressure(radii, directions)
-                     : sample_pressure(*solver, 0, radiator.center, radii, directions);
-  };
-  const Eigen::MatrixXcd held_samples = shells_pressure(held_out);
 
-  // Angular grid: start from the data's degree (≈ 4 nodes per angular wavelength in θ), double
-  // until the held-out error is met.
-  int ntheta = std::max(9, 2 * (out.angular_degree + 2) + 1);
-  FfatModeMap& map = out.map;
-  for (int refinement = 0;; ++refinement) {
-    const int nphi = 2 * (ntheta - 1);
-    const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(ntheta, nphi);
-    const Eigen::MatrixXcd samples = shells_pressure(directions);
-    int terms = options.terms;
-    const FfatFit fit = terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, &terms);
-    map.frequency_hz = omega / (2 * M_PI);
-    map.wavenumber = k;
-    map.theta = ffat_theta_grid(ntheta);
-    map.phi = ffat_phi_grid(nphi);
-    map.radii = radii;
-    map.psi.assign(size_t(terms), Eigen::MatrixXcd(ntheta, nphi));
-    for (int j = 0; j < terms; ++j)
-      for (int t = 0; t < ntheta; ++t)
-        for (int f = 0; f < nphi; ++f) map.psi[size_t(j)](t, f) = fit.psi(j, t * nphi + f);
-    map.fit_residual = fit.relative_residual;
-    map.fit_condition = fit.condition;
-    map.unknowns = out.stats.unknowns;
-    out.extra_term = terms >= 2 ? extra_term_contribution(fit, k, radii, samples) : 0.0;
-
-    const FfatFit direct = fit_ffat(k, radii, held_samples, terms);
-    double err = 0, scale = 0;
-    for (size_t d = 0; d < held_out.size(); ++d) {
-      const auto [theta, phi] = direction_angles(held_out[d]);
-      err = std::max(err, std::abs(map.psi_at(1, theta, phi) - direct.psi(0, Eigen::Index(d))));
-      scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
+  for (size_t index = 0; index < count; ++index) {
+    ModeTransfer& out = results[index];
+    out.path = path;
+    out.angular_degree = degree;
+    out.stats = solver->stats();
+    out.surface_power = solver->radiated_power(int(index), omega, options.medium.air_density);
+    out.radiated_power = out.surface_power;
+    if (index < vtu_paths.size() && !vtu_paths[index].empty()) solver->write_vtu(int(index), vtu_paths[index]);
+    std::unique_ptr<OutgoingExpansion> expansion;
+    if (multipole) {
+      expansion = std::make_unique<OutgoingExpansion>(*solver, int(index), radiator.center, P.projection_radius * a, k,
+                                                      std::min(degree + int(std::ceil(1.5 * k * a)) + 6, 40),
+                                                      P.expansion_floor);
+      out.expansion_tail = expansion->tail_fraction();
+      // W from the far-field flux of the expansion: at low ka the surface integral ½Re∮p v̄_n takes
+      // the small real part of a mostly reactive p and loses digits (the two agree by energy
+      // conservation; both are reported).
+      out.radiated_power = expansion->radiated_power(options.medium.air_density, c);
     }
-    out.angular_error = scale > 0 ? err / scale : 0;
-    if (out.angular_error <= P.angular_tolerance || refinement >= P.max_grid_refinements) break;
-    ntheta = 2 * ntheta - 1;
+    auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
+      return multipole ? expansion->pressure(radii, directions)
+                       : sample_pressure(*solver, int(index), radiator.center, radii, directions);
+    };
+    const Eigen::MatrixXcd held_samples = shells_pressure(held_out);
+
+    // Angular grid: start from the data's degree (≈ 4 nodes per angular wavelength in θ), double
+    // until the held-out error is met.
+    int ntheta = std::max(9, 2 * (degree + 2) + 1);
+    FfatModeMap& map = out.map;
+    for (int refinement = 0;; ++refinement) {
+      const int nphi = 2 * (ntheta - 1);
+      const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(ntheta, nphi);
+      const Eigen::MatrixXcd samples = shells_pressure(directions);
+      int terms = options.terms;
+      const FfatFit fit =
+          terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, &terms);
+      map.frequency_hz = omega / (2 * M_PI);
+      map.wavenumber = k;
+      map.theta = ffat_theta_grid(ntheta);
+      map.phi = ffat_phi_grid(nphi);
+      map.radii = radii;
+      map.psi.assign(size_t(terms), Eigen::MatrixXcd(ntheta, nphi));
+      for (int j = 0; j < terms; ++j)
+        for (int t = 0; t < ntheta; ++t)
+          for (int f = 0; f < nphi; ++f) map.psi[size_t(j)](t, f) = fit.psi(j, t * nphi + f);
+      map.fit_residual = fit.relative_residual;
+      map.fit_condition = fit.condition;
+      map.unknowns = out.stats.unknowns;
+      out.extra_term = terms >= 2 ? extra_term_contribution(fit, k, radii, samples) : 0.0;
+
+      const FfatFit direct = fit_ffat(k, radii, held_samples, terms);
+      double err = 0, scale = 0;
+      for (size_t d = 0; d < held_out.size(); ++d) {
+        const auto [theta, phi] = direction_angles(held_out[d]);
+        err = std::max(err, std::abs(map.psi_at(1, theta, phi) - direct.psi(0, Eigen::Index(d))));
+        scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
+      }
+      out.angular_error = scale > 0 ? err / scale : 0;
+      if (out.angular_error <= P.angular_tolerance || refinement >= P.max_grid_refinements) break;
+      ntheta = 2 * ntheta - 1;
+    }
+    if (out.angular_error > P.angular_tolerance)
+      spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} "
+                   "grid refinements",
+                   map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
   }
-  if (out.angular_error > P.angular_tolerance)
-    spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} grid "
-             "refinements",
-             map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
-  out.seconds = wall_seconds() - t_start;
-  map.solve_seconds = out.seconds;
-  return out;
+  // The solve is shared: each mode of the group is charged its share of the wall time.
+  const double seconds = (wall_seconds() - t_start) / double(count);
+  for (ModeTransfer& out : results) out.seconds = out.map.solve_seconds = seconds;
+  return results;
+}
+
+ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
+                          int angular_degree, const std::string& vtu_path) {
+  return transfer_modes(radiator, omega, {g}, options, angular_degree, {vtu_path}).front();
 }
 
 namespace {
@@ -549,59 +576,86 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
 
   const Radiator radiator = make_radiator(model.mesh);
   const SurfaceLocator locator(model.mesh);
-  int reused = 0, mine = 0;
-  for (int i = rank; i < r; i += size) ++mine;
-  spdlog::info("transfer: {} modes, rank {} of {} solves modes {}, {}, ... ({} of them)", r, rank, size, rank,
-           rank + size, mine);
+  // Degenerate multiplets (eigenvalues equal to 1e-8, i.e. wavenumbers to 5e-9) share one mesh
+  // and one factorization; groups, not modes, are spread over the ranks.
+  std::vector<std::vector<int>> groups;
+  for (int i = 0; i < r; ++i) {
+    if (groups.empty() || std::abs(model.eigenvalues[i] - model.eigenvalues[groups.back().front()]) >
+                              1e-8 * model.eigenvalues[i])
+      groups.emplace_back();
+    groups.back().push_back(i);
+  }
+  int mine = 0;
+  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size)) mine += int(groups[gi].size());
+  spdlog::info("transfer: {} modes in {} frequency groups, rank {} of {} solves groups {}, {}, ... ({} modes)", r,
+               groups.size(), rank, size, rank, rank + size, mine);
   Progress progress("transfer", mine, 0.0);
-  long done = 0;
-  for (int i = rank; i < r; i += size) {
-    const std::string path = sidecar_mode_path(sidecar, i);
-    FfatModeMap cached;
-    double damping = 0;
-    if (read_sidecar_mode(path, key, &cached, &damping)) {
-      ++reused;
-      ++report->reused;
-      progress.update(++done);
+  const double rho = options.medium.air_density;
+  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size)) {
+    std::vector<int> todo;
+    for (int i : groups[gi]) {
+      FfatModeMap cached;
+      double damping = 0;
+      if (read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &cached, &damping))
+        ++report->reused;
+      else
+        todo.push_back(i);
+    }
+    if (todo.empty()) {
+      progress.update(report->reused + report->solved);
       continue;
     }
     if (options.stop_after > 0 && report->solved >= options.stop_after) {
-      spdlog::info("transfer: stopped after {} new modes as asked; rerun to finish ({} is kept)",
-                   report->solved, sidecar);
+      spdlog::info("transfer: stopped after {} new modes as asked; rerun to finish ({} is kept)", report->solved,
+                   sidecar);
       break;
     }
-    const double omega = std::sqrt(model.eigenvalues[i]);
-    const RowMatrixX3d& shape = model.shapes[size_t(i)];
-    const double rho = options.medium.air_density;
-    // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions).
-    const NeumannData g = [&](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
-      return cplx(rho * omega * omega * locator.normal_component(shape, x));
-    };
-    std::string vtu;
-    if (!options.vtu_dir.empty() &&
-        (options.vtu_modes.empty() ||
-         std::find(options.vtu_modes.begin(), options.vtu_modes.end(), i) != options.vtu_modes.end())) {
-      fs::create_directories(options.vtu_dir);
-      char name[40];
-      std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
-      vtu = (fs::path(options.vtu_dir) / name).string();
+    const double omega = std::sqrt(model.eigenvalues[todo.front()]);
+    std::vector<NeumannData> data;
+    std::vector<std::string> vtu;
+    for (int i : todo) {
+      const RowMatrixX3d* shape = &model.shapes[size_t(i)];
+      const double w = std::sqrt(model.eigenvalues[i]);
+      // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions).
+      data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+        return cplx(rho * w * w * locator.normal_component(*shape, x));
+      });
+      vtu.emplace_back();
+      if (!options.vtu_dir.empty() &&
+          (options.vtu_modes.empty() ||
+           std::find(options.vtu_modes.begin(), options.vtu_modes.end(), i) != options.vtu_modes.end())) {
+        fs::create_directories(options.vtu_dir);
+        char name[40];
+        std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
+        vtu.back() = (fs::path(options.vtu_dir) / name).string();
+      }
     }
-    const ModeTransfer t = transfer_one(radiator, omega, g, options, -1, vtu);
-    damping = 2 * t.radiated_power / (omega * omega);  // d_rad = 2W/ω² (DESIGN.md)
-    spdlog::info("mode {} ({:.1f} Hz, {} path): {} unknowns, {:.1f} s, M = {}, grid {}x{}, fit residual {:.1e}, "
-             "d_rad {:.3e} 1/s",
-             i, t.map.frequency_hz, to_string(t.path), t.stats.unknowns, t.seconds, t.map.terms(),
-             t.map.theta.size(), t.map.phi.size(), t.map.fit_residual, damping);
-    write_atomically(path, [&](const std::string& tmp) {
-      h5::File f = h5::File::create(tmp);
-      f.set_attr("/", "options_key", key);
-      f.set_attr("/", "radiation_damping", damping);
-      write_ffat_mode(f, 0, t.map);
-    });
-    ++report->solved;
-    progress.update(++done);
+    std::vector<ModeTransfer> solved = transfer_modes(radiator, omega, data, options, -1, vtu);
+    for (size_t j = 0; j < todo.size(); ++j) {
+      const int i = todo[j];
+      ModeTransfer& t = solved[j];
+      // Each map carries its own mode's frequency (the group's differ by at most 5e-9).
+      t.map.frequency_hz = model.frequency_hz(i);
+      t.map.wavenumber = 2 * M_PI * t.map.frequency_hz / options.medium.sound_speed;
+      const double w = std::sqrt(model.eigenvalues[i]);
+      const double damping = 2 * t.radiated_power / (w * w);  // d_rad = 2W/ω² (DESIGN.md)
+      spdlog::info("mode {} ({:.1f} Hz, {} path{}): {} unknowns, {:.1f} s, M = {}, grid {}x{}, fit residual {:.1e}, "
+                   "d_rad {:.3e} 1/s",
+                   i, t.map.frequency_hz, to_string(t.path),
+                   todo.size() > 1 ? ", one factorization for " + std::to_string(todo.size()) + " modes" : "",
+                   t.stats.unknowns, t.seconds, t.map.terms(), t.map.theta.size(), t.map.phi.size(),
+                   t.map.fit_residual, damping);
+      write_atomically(sidecar_mode_path(sidecar, i), [&](const std::string& tmp) {
+        h5::File f = h5::File::create(tmp);
+        f.set_attr("/", "options_key", key);
+        f.set_attr("/", "radiation_damping", damping);
+        write_ffat_mode(f, 0, t.map);
+      });
+      ++report->solved;
+    }
+    progress.update(report->reused + report->solved);
   }
-  spdlog::info("transfer: reused {} of {} modes", reused, mine);
+  spdlog::info("transfer: reused {} of {} modes", report->reused, mine);
   mpi_barrier();
   if (options.stop_after > 0 && report->reused + report->solved < mine) return;
   if (rank != 0) return;

@@ -81,8 +81,9 @@ Radiator make_radiator(const TriMesh& surface);
 // The outgoing spherical-wave expansion of a solved field beyond a sphere R_s (see transfer.cpp).
 class OutgoingExpansion {
  public:
-  OutgoingExpansion(const HelmholtzPmlSolver& solver, const Eigen::Vector3d& center, double radius, double k,
-                    int n_max, double noise_floor);
+  // Expands solution `index` of the solver.
+  OutgoingExpansion(const HelmholtzPmlSolver& solver, int index, const Eigen::Vector3d& center, double radius,
+                    double k, int n_max, double noise_floor);
   // p at center + R_i d, [nR, D].
   Eigen::MatrixXcd pressure(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) const;
   // sqrt of the energy share of the two highest degrees at R_s: the truncation's size.
@@ -115,6 +116,11 @@ struct ModeTransfer {
 // from the Neumann data (shells path) or from ka (generic path).
 ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
                           int angular_degree = -1, const std::string& vtu_path = "");
+// Several Neumann data at one frequency (a degenerate multiplet): one mesh, one factorization,
+// one map each.
+std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
+                                         const TransferOptions& options, int angular_degree = -1,
+                                         const std::vector<std::string>& vtu_paths = {});
 
 // The whole command: modes spread over MPI ranks, finished modes kept in `out_path.partial/`
 // and reused by a rerun with the same arguments, the output written atomically by rank 0.

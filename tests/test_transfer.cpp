@@ -120,13 +120,14 @@ class TransferFiles : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("shellsound_transfer_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    // A closed ABS sphere shell (R 0.1 m, h 1 mm), 3 elastic modes near 0.9 kHz: the shells
-    // path applies.
+    // A closed ABS sphere shell (R 0.1 m, h 1 mm, icosphere): 6 elastic modes, the degenerate
+    // n = 2 quintuplet at 1.71 kHz (one frequency group, one factorization) and one mode at
+    // 2.04 kHz. The shells path applies.
     const TriMesh mesh = make_icosphere(0.1, 3);
     Material steel = load_material("abs");
     steel.thickness = 1e-3;
     ShellModesOptions o;
-    o.solve.num_modes = 3;
+    o.solve.num_modes = 6;
     model_ = compute_shell_modes(mesh, steel, true, o);
     modes_ = (dir_ / "sphere.modes.h5").string();
     write_modal_model(model_, modes_);
@@ -155,8 +156,8 @@ TEST_F(TransferFiles, WritesMapsThatReadBackAndResumeFromTheSidecar) {
     const std::complex<double> p = maps.modes[size_t(i)].pressure(Eigen::Vector3d(0.3, 0.2, 0.1));
     EXPECT_TRUE(std::isfinite(std::abs(p)));
   }
-  // A run stopped after one mode (as if killed) leaves no output, only the sidecar; the rerun
-  // reuses that mode and writes the same datasets as the uninterrupted run.
+  // A run stopped after the first frequency group (as if killed) leaves no output, only the
+  // sidecar; the rerun reuses those 5 modes and writes the same datasets as the uninterrupted run.
   const std::string out2 = (dir_ / "again.ffat.h5").string();
   TransferOptions o = draft();
   o.stop_after = 1;
@@ -166,8 +167,8 @@ TEST_F(TransferFiles, WritesMapsThatReadBackAndResumeFromTheSidecar) {
   o.stop_after = 0;
   TransferReport report;
   run_transfer(modes_, out2, o, &report);
-  EXPECT_EQ(report.reused, 1);
-  EXPECT_EQ(report.solved, model_.num_modes() - 1);
+  EXPECT_EQ(report.reused, 5);
+  EXPECT_EQ(report.solved, model_.num_modes() - 5);
   const FfatMaps b = read_ffat_file(out2);
   ASSERT_EQ(maps.modes.size(), b.modes.size());
   for (size_t i = 0; i < maps.modes.size(); ++i) {
