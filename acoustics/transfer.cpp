@@ -4,11 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 
 #include "acoustics/acoustic_domain_mesh.h"
 #include "acoustics/ffat_fit.h"
+#include "acoustics/open_shell_surrogate.h"
 #include "acoustics/source_hash.h"
 #include "acoustics/spherical_functions.h"
 #include "acoustics/surface_field.h"
@@ -387,7 +389,9 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     spec.wavelength = lambda;
     spec.points_per_wavelength = P.points_per_wavelength;
     spec.element_order = P.fe_degree;
-    spec.pml_layers = P.pml_layers;
+    // Tetrahedra cannot grade across the PML as the hex layers do: a few uniform layers (the
+    // hex path's count, uniform, made about 1M unknowns on a 0.1 m sphere).
+    spec.pml_layers = P.generic_pml_layers;
     // Near the object fields vary on the object's scale: refine there (graded away from it).
     spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_wave);
     const TetDomainMesh mesh = make_acoustic_domain(radiator.surface, spec);
@@ -503,7 +507,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << to_string(o.mesh_path) << '|'
-    << to_string(o.solver) << '|' << o.terms << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
+    << to_string(o.solver) << '|' << o.terms << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
 }
 
@@ -547,11 +551,6 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       throw InputError(modes_path + ": mode " + std::to_string(i) + " has NaN or infinite entries in /modes/shapes",
                        "recompute the modal model");
   }
-  if (!model.closed)
-    throw InputError(modes_path + ": the object is an open shell; two-sided radiation of open shells is not "
-                                  "implemented yet",
-                     "use a closed surface (open shells: see the README's roadmap)");
-
   const std::string sha = source_modes_sha256(model);
   const std::string key = options_key(options, sha);
   const std::string sidecar = out_path + ".partial";
@@ -574,8 +573,28 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   }
   mpi_barrier();
 
-  const Radiator radiator = make_radiator(model.mesh);
-  const SurfaceLocator locator(model.mesh);
+  // What radiates: the closed surface itself, or an open shell's thickened two-sided surrogate
+  // carrying the mid-surface displacements.
+  ThickenedShell surrogate;
+  double surrogate_t = 0;
+  if (!model.closed) {
+    const double t = surrogate_t = options.surrogate_thickness > 0 ? options.surrogate_thickness
+                                                     : 0.02 * make_radiator(model.mesh).bounding_radius;
+    surrogate = thicken_open_shell(model.mesh, t);
+    spdlog::warn("transfer: open shell: both faces radiate through a surrogate {:.3g} mm thick ({} triangles); "
+                 "its thickness study does not converge yet, so these maps are not validated (README)",
+                 t * 1e3, surrogate.surface.num_triangles());
+  }
+  const TriMesh& surface = model.closed ? model.mesh : surrogate.surface;
+  const Radiator radiator = make_radiator(surface);
+  const SurfaceLocator locator(surface);
+  auto shape_on_surface = [&](int i) {
+    if (model.closed) return model.shapes[size_t(i)];
+    RowMatrixX3d s(surface.num_vertices(), 3);
+    for (int v = 0; v < surface.num_vertices(); ++v)
+      s.row(v) = model.shapes[size_t(i)].row(surrogate.source_vertex[size_t(v)]);
+    return s;
+  };
   // Degenerate multiplets (eigenvalues equal to 1e-8, i.e. wavenumbers to 5e-9) share one mesh
   // and one factorization; groups, not modes, are spread over the ranks.
   std::vector<std::vector<int>> groups;
@@ -613,8 +632,10 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
     const double omega = std::sqrt(model.eigenvalues[todo.front()]);
     std::vector<NeumannData> data;
     std::vector<std::string> vtu;
+    std::vector<std::shared_ptr<const RowMatrixX3d>> shapes;
     for (int i : todo) {
-      const RowMatrixX3d* shape = &model.shapes[size_t(i)];
+      shapes.push_back(std::make_shared<const RowMatrixX3d>(shape_on_surface(i)));
+      const RowMatrixX3d* shape = shapes.back().get();
       const double w = std::sqrt(model.eigenvalues[i]);
       // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions).
       data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
@@ -672,6 +693,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   maps.provenance["solver"] = to_string(options.solver);
   maps.provenance["pml_profile"] = to_string(options.preset.pml_profile);
   maps.provenance["mpi_ranks"] = std::to_string(size);
+  if (!model.closed) maps.provenance["open_shell_surrogate_thickness"] = std::to_string(surrogate_t);
   for (int i = 0; i < r; ++i) {
     FfatModeMap map;
     double damping = 0;
@@ -685,6 +707,54 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   fs::remove_all(sidecar);
   report->complete = true;
   spdlog::info("transfer: wrote {} ({} modes, {:.1f} MB of maps)", out_path, r, ffat_bytes(maps) / 1e6);
+}
+
+std::vector<SurrogateStep> surrogate_thickness_study(const ModalModel& model, int mode, const TransferOptions& options,
+                                                     double t0, double tolerance, int max_halvings) {
+  if (model.closed) throw InputError("the surrogate study needs an open shell", "pass an open shell's modal model");
+  if (mode < 0 || mode >= model.num_modes())
+    throw InputError("mode " + std::to_string(mode) + " is not in the model", "pick a mode index below " +
+                                                                                std::to_string(model.num_modes()));
+  const double omega = std::sqrt(model.eigenvalues[mode]);
+  const double rho = options.medium.air_density;
+  std::mt19937 rng(options.seed + 1);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::Vector3d> directions(200);
+  for (auto& d : directions) d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  std::vector<SurrogateStep> steps;
+  std::vector<double> previous;
+  double t = t0;
+  for (int h = 0; h <= max_halvings; ++h, t /= 2) {
+    const ThickenedShell surrogate = thicken_open_shell(model.mesh, t);
+    const Radiator radiator = make_radiator(surrogate.surface);
+    const SurfaceLocator locator(surrogate.surface);
+    RowMatrixX3d shape(surrogate.surface.num_vertices(), 3);
+    for (int v = 0; v < shape.rows(); ++v) shape.row(v) = model.shapes[size_t(mode)].row(surrogate.source_vertex[size_t(v)]);
+    const NeumannData g = [&](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+      return cplx(rho * omega * omega * locator.normal_component(shape, x));
+    };
+    const ModeTransfer m = transfer_one(radiator, omega, g, options);
+    std::vector<double> magnitude;
+    for (const auto& d : directions) magnitude.push_back(std::abs(m.map.pressure(3 * radiator.bounding_radius * d)));
+    SurrogateStep step;
+    step.thickness = t;
+    step.unknowns = m.stats.unknowns;
+    step.seconds = m.seconds;
+    if (!previous.empty()) {
+      double diff = 0, scale = 0;
+      for (size_t i = 0; i < magnitude.size(); ++i) {
+        diff = std::max(diff, std::abs(magnitude[i] - previous[i]));
+        scale = std::max(scale, magnitude[i]);
+      }
+      step.change = diff / scale;
+    }
+    spdlog::info("surrogate {:.3g} mm: |p| change {:.2e}, {} unknowns, {:.1f} s", t * 1e3, step.change,
+                 step.unknowns, step.seconds);
+    steps.push_back(step);
+    if (step.change >= 0 && step.change < tolerance) break;
+    previous = magnitude;
+  }
+  return steps;
 }
 
 }  // namespace shellsound::acoustics

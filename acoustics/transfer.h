@@ -41,7 +41,8 @@ struct TransferPreset {
   double fit_tolerance = 1e-3;         // accept the smallest M whose relative fit residual is below this
   double pml_gap = 0.05;               // PML starts at sample_outer·(1 + gap)
   double pml_thickness = 0.5;          // × a
-  int pml_layers = 8;                  // geometric, ×1.5 away from R_pml
+  int pml_layers = 8;                  // geometric, ×1.5 away from R_pml (shells path)
+  int generic_pml_layers = 3;          // uniform element layers across the PML (generic path)
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;
@@ -63,6 +64,7 @@ struct TransferOptions {
   std::vector<int> vtu_modes;  // modes to write (empty with vtu_dir: all)
   unsigned seed = 12345;       // held-out directions
   int terms = 0;               // FFAT terms M: 0 chooses per mode by the fit residual
+  double surrogate_thickness = 0;  // open shells: the two-sided surrogate's thickness (m); 0: 2 % of the bounding radius
   int stop_after = 0;          // stop (output not written, sidecar kept) after this many new solves; 0: never
 };
 
@@ -124,6 +126,18 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
 
 // The whole command: modes spread over MPI ranks, finished modes kept in `out_path.partial/`
 // and reused by a rerun with the same arguments, the output written atomically by rank 0.
+// The open-shell surrogate's error: mode `mode` transferred with the surrogate thickness t0,
+// t0/2, t0/4, ... until |p| on a sphere of radius 3a (200 fixed directions) changes by less than
+// `tolerance` (relative to its maximum), at most `max_halvings` times.
+struct SurrogateStep {
+  double thickness = 0;
+  double change = -1;  // max | |p_t| − |p_{2t}| | / max |p_t|; −1 for the first
+  long long unknowns = 0;
+  double seconds = 0;
+};
+std::vector<SurrogateStep> surrogate_thickness_study(const ModalModel& model, int mode, const TransferOptions& options,
+                                                     double t0, double tolerance = 5e-3, int max_halvings = 4);
+
 struct TransferReport {
   int reused = 0, solved = 0;  // on this rank
   bool complete = false;       // the output file was written

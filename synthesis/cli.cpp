@@ -299,6 +299,10 @@ struct ValidateArgs {
   int gmsh_triangles = 10000;
   std::vector<std::string> presets, paths;  // spheres: subsets of the study
   std::vector<double> ka;
+  std::string model_path;  // surrogate: an open shell's modal model
+  int mode = 0;
+  double thickness = 4e-3;
+  std::string preset = "standard";
 };
 
 void write_text(const std::string& path, const std::string& text) {
@@ -314,10 +318,14 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
                                              "shells (spheres, plates), convergence (default can), "
                                              "spheres (acoustic transfer vs exact radiators)");
-  cmd->add_option("study", v.study, "shells | convergence | spheres")->required();
+  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate")->required();
   cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
   cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
   cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
+  cmd->add_option("--model", v.model_path, "surrogate: an open shell's modal model (*.modes.h5)");
+  cmd->add_option("--mode", v.mode, "surrogate: the mode to transfer")->capture_default_str();
+  cmd->add_option("--thickness", v.thickness, "surrogate: first thickness (m), halved each step")->capture_default_str();
+  cmd->add_option("--preset", v.preset, "surrogate: transfer preset")->capture_default_str();
   cmd->add_option("-o,--output", v.out_dir, "report directory")->required();
   cmd->add_option("--edge-lengths", v.edge_lengths, "convergence: edge lengths (m), each half the previous");
   cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
@@ -363,8 +371,22 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       const auto results = run_sphere_study(o);
       md = sphere_study_markdown(results);
       write_text(v.out_dir + "/spheres.csv", sphere_study_csv(results));
+    } else if (v.study == "surrogate") {
+      if (v.model_path.empty()) throw InputError("validate surrogate needs --model", "pass an open shell's *.modes.h5");
+      acoustics::TransferOptions o;
+      o.preset = acoustics::transfer_preset(v.preset);
+      const auto steps = acoustics::surrogate_thickness_study(read_modal_model(v.model_path), v.mode, o, v.thickness);
+      md = "# Open-shell surrogate: |p| at 3a against its thickness\n\n" + v.model_path + ", mode " +
+           std::to_string(v.mode) + ", preset " + v.preset + "\n\n| thickness (mm) | max change of |p| | unknowns | "
+           "time (s) |\n|---|---|---|---|\n";
+      for (const auto& s : steps) {
+        char line[160];
+        std::snprintf(line, sizeof line, "| %.3g | %s | %lld | %.1f |\n", s.thickness * 1e3,
+                      s.change < 0 ? "-" : std::to_string(s.change).c_str(), s.unknowns, s.seconds);
+        md += line;
+      }
     } else {
-      throw InputError("unknown study '" + v.study + "'", "use shells, convergence or spheres");
+      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres or surrogate");
     }
     write_text(v.out_dir + "/" + v.study + ".md", md);
     std::fputs(md.c_str(), stdout);

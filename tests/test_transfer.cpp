@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "acoustics/ffat_map.h"
+#include "acoustics/open_shell_surrogate.h"
 #include "acoustics/transfer.h"
 #include "common/error.h"
 #include "common/h5.h"
@@ -203,12 +204,49 @@ TEST_F(TransferFiles, ZeroFrequencyModeIsRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(TransferFiles, OpenShellIsRefusedClearly) {
+// A model that says "open" but whose surface is closed has no free edge to thicken: refused.
+TEST_F(TransferFiles, ClosedSurfaceMarkedOpenIsRefused) {
   ModalModel open = model_;
   open.closed = false;
   const std::string path = (dir_ / "open.modes.h5").string();
   write_modal_model(open, path);
   const std::string out = (dir_ / "open.ffat.h5").string();
-  EXPECT_THROW(run_transfer(path, out, draft()), InputError);
+  try {
+    run_transfer(path, out, draft());
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.problem()).find("closed"), std::string::npos) << e.problem();
+  }
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The open-shell surrogate is a closed, consistently outward-oriented surface of volume about
+// area × t, and an open can's modes transfer through it to finite maps with positive radiation
+// damping. (Its thickness study does not converge yet: README, "open shells".)
+TEST(TransferOpenShell, SurrogateIsClosedAndTheCanTransfers) {
+  MeshSize size;
+  size.triangles = 1500;
+  const TriMesh can = make_can(0.08, 0.2, size);
+  const double t = 2e-3;
+  const ThickenedShell s = thicken_open_shell(can, t);
+  EXPECT_EQ(build_edge_topology(s.surface).num_boundary_edges, 0);
+  EXPECT_NEAR(signed_volume(s.surface), surface_area(can) * t, 0.05 * surface_area(can) * t);
+  EXPECT_THROW(thicken_open_shell(s.surface, t), InputError);  // closed: nothing to thicken
+
+  Material steel = load_material("steel");
+  steel.thickness = 5e-4;
+  ShellModesOptions o;
+  o.solve.num_modes = 1;
+  const ModalModel model = compute_shell_modes(can, steel, false, o);
+  const fs::path dir = fs::temp_directory_path() / ("shellsound_open_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  write_modal_model(model, (dir / "can.modes.h5").string());
+  TransferOptions options;
+  options.preset = transfer_preset("draft");
+  run_transfer((dir / "can.modes.h5").string(), (dir / "can.ffat.h5").string(), options);
+  const FfatMaps maps = read_ffat_file((dir / "can.ffat.h5").string());
+  ASSERT_EQ(maps.modes.size(), 1u);
+  EXPECT_GT(maps.radiation_damping[0], 0);
+  EXPECT_TRUE(std::isfinite(std::abs(maps.modes[0].pressure(Eigen::Vector3d(0.5, 0.1, 0.2)))));
+  fs::remove_all(dir);
 }

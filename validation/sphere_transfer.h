@@ -15,7 +15,7 @@ struct SphereTransferCase {
   std::string preset = "standard";
   acoustics::MeshPath path = acoustics::MeshPath::shells;
   int terms = 0;              // 0: chosen per mode; n + 2 for the extra-term check
-  int surface_triangles = 1280;  // generic path: the sphere as an ordinary triangle mesh
+  int surface_triangles = 5120;  // generic path: the sphere as an ordinary triangle mesh
 };
 
 struct SphereTransferResult {
