@@ -31,10 +31,19 @@ ThickenedShell thicken_open_shell(const TriMesh& mid, double thickness) {
     s.source_vertex[size_t(v)] = s.source_vertex[size_t(N + v)] = v;
   }
   std::vector<Eigen::Vector3i> tris;
+  auto area = [&](const Eigen::Vector3i& f) {
+    const Eigen::Vector3d a = s.surface.vertices.row(f[0]), b = s.surface.vertices.row(f[1]),
+                          c = s.surface.vertices.row(f[2]);
+    return 0.5 * (b - a).cross(c - a).norm();
+  };
   for (int t = 0; t < T; ++t) {
     const Eigen::Vector3i f = mid.triangles.row(t);
+    const Eigen::Vector3d a = mid.vertices.row(f[0]), b = mid.vertices.row(f[1]), c = mid.vertices.row(f[2]);
+    const double mid_area = 0.5 * (b - a).cross(c - a).norm();
     tris.emplace_back(f[0], f[1], f[2]);              // outer face keeps the orientation
     tris.emplace_back(N + f[0], N + f[2], N + f[1]);  // inner face reversed
+    s.flux_scale.push_back(mid_area / area(tris[tris.size() - 2]));
+    s.flux_scale.push_back(mid_area / area(tris.back()));
   }
   // Rim: a boundary edge runs i -> j in its triangle; the quad (i, j) outer to (j, i) inner closes it.
   for (const auto& e : topo.edges) {
@@ -43,6 +52,8 @@ ThickenedShell thicken_open_shell(const TriMesh& mid, double thickness) {
     const int i = mid.triangles(t, (local + 1) % 3), j = mid.triangles(t, (local + 2) % 3);
     tris.emplace_back(j, i, N + i);
     tris.emplace_back(j, N + i, N + j);
+    s.flux_scale.push_back(0.0);
+    s.flux_scale.push_back(0.0);
   }
   s.surface.triangles.resize(int(tris.size()), 3);
   for (size_t t = 0; t < tris.size(); ++t) s.surface.triangles.row(int(t)) = tris[t].transpose();

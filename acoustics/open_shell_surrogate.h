@@ -14,6 +14,13 @@ namespace shellsound::acoustics {
 struct ThickenedShell {
   TriMesh surface;                 // closed, outward oriented
   std::vector<int> source_vertex;  // surrogate vertex -> mid-surface vertex
+  // Per surrogate triangle: mid-surface triangle area / this triangle's area (faces), 0 (rim).
+  // Multiplying the Neumann data by it makes each face carry exactly the mid-surface's flux
+  // ∮φ·n dS with opposite signs, so the surrogate has no net volume velocity — the thin shell
+  // has none — whereas unweighted, the outer face (area × (1 + t κ/2)) outweighs the inner one and
+  // an O(t) monopole appears, which dominates at low ka. The rim (the shell's edge, of thickness
+  // h ≪ t) radiates nothing.
+  std::vector<double> flux_scale;
 };
 
 // `mid` must be consistently oriented and manifold (check_and_prepare_mesh); throws InputError for

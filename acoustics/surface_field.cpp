@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace shellsound::acoustics {
 namespace {
@@ -42,8 +43,11 @@ Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vecto
 
 }  // namespace
 
-SurfaceLocator::SurfaceLocator(const TriMesh& mesh) : mesh_(mesh) {
+SurfaceLocator::SurfaceLocator(const TriMesh& mesh, std::vector<double> triangle_weight)
+    : mesh_(mesh), weight_(std::move(triangle_weight)) {
   const int T = mesh.num_triangles();
+  if (weight_.empty()) weight_.assign(size_t(T), 1.0);
+  if (int(weight_.size()) != T) throw std::invalid_argument("SurfaceLocator: one weight per triangle");
   normals_.resize(size_t(T));
   double edge_sum = 0;
   for (int t = 0; t < T; ++t) {
@@ -106,7 +110,7 @@ double SurfaceLocator::normal_component(const RowMatrixX3d& field, const Eigen::
   const Hit h = closest(x);
   Eigen::Vector3d phi = Eigen::Vector3d::Zero();
   for (int k = 0; k < 3; ++k) phi += h.barycentric[k] * field.row(mesh_.triangles(h.triangle, k)).transpose();
-  return phi.dot(normals_[size_t(h.triangle)]);
+  return weight_[size_t(h.triangle)] * phi.dot(normals_[size_t(h.triangle)]);
 }
 
 }  // namespace shellsound::acoustics

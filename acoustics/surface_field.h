@@ -12,7 +12,8 @@ namespace shellsound::acoustics {
 
 class SurfaceLocator {
  public:
-  explicit SurfaceLocator(const TriMesh& mesh);
+  // `triangle_weight` (one per triangle, default 1) multiplies normal_component on that triangle.
+  explicit SurfaceLocator(const TriMesh& mesh, std::vector<double> triangle_weight = {});
   struct Hit {
     int triangle = -1;
     Eigen::Vector3d barycentric;  // weights of the triangle's vertices 0, 1, 2
@@ -21,7 +22,7 @@ class SurfaceLocator {
   // Closest point of the surface to x (exact search over the triangles near x).
   Hit closest(const Eigen::Vector3d& x) const;
   const Eigen::Vector3d& normal(int triangle) const { return normals_[size_t(triangle)]; }
-  // φ(x)·n at the closest point, for a vertex field φ [N,3].
+  // w_t φ(x)·n at the closest point, for a vertex field φ [N,3].
   double normal_component(const RowMatrixX3d& field, const Eigen::Vector3d& x) const;
 
  private:
@@ -29,6 +30,7 @@ class SurfaceLocator {
   long long key(const std::array<long long, 3>& c) const { return (c[0] * 73856093LL) ^ (c[1] * 19349663LL) ^ (c[2] * 83492791LL); }
   const TriMesh& mesh_;
   std::vector<Eigen::Vector3d> normals_;
+  std::vector<double> weight_;
   Eigen::Vector3d origin_;
   double cell_size_ = 1;
   std::unordered_map<long long, std::vector<int>> buckets_;

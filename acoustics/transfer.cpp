@@ -361,7 +361,14 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   PmlSpec pml;
   pml.profile = P.pml_profile;
   pml.inner_radius = (multipole ? P.projection_radius : P.sample_outer) * a * (1 + P.pml_gap);
-  pml.outer_radius = pml.inner_radius + P.pml_thickness * a;
+  // The hex shells grade their PML layers towards R_pml, which resolves the steep stretch of a
+  // PML much thinner than the wavelength. Tetrahedra have uniform PML layers, so there the PML is
+  // made at least a quarter wavelength thick instead (cheap: at low ka the elements are large).
+  // Measured on the generic sphere at ka = 0.3 with 0.5a: 2.5 % (n = 0) to 160 % (n = 3).
+  const double pml_thickness = path == MeshPath::generic
+                                   ? std::max(P.pml_thickness * a, P.generic_pml_wavelengths * lambda)
+                                   : P.pml_thickness * a;
+  pml.outer_radius = pml.inner_radius + pml_thickness;
   const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
 
   std::unique_ptr<HelmholtzPmlSolver> solver;
@@ -382,20 +389,24 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
     solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
   } else {
+    // Simplices of degree ≤ 2 only: P3 tetrahedra with deal.II 9.4's simplex quadrature crashed
+    // here (reference preset), so the generic path keeps P2 and the preset's points per wavelength.
+    const int simplex_degree = std::min(P.fe_degree, 2);
+    const double h_simplex = simplex_degree * lambda / P.points_per_wavelength;
     AcousticDomainSpec spec;
     spec.center = radiator.center;
     spec.pml_inner_radius = pml.inner_radius;
     spec.outer_radius = pml.outer_radius;
     spec.wavelength = lambda;
     spec.points_per_wavelength = P.points_per_wavelength;
-    spec.element_order = P.fe_degree;
+    spec.element_order = simplex_degree;
     // Tetrahedra cannot grade across the PML as the hex layers do: a few uniform layers (the
     // hex path's count, uniform, made about 1M unknowns on a 0.1 m sphere).
     spec.pml_layers = P.generic_pml_layers;
     // Near the object fields vary on the object's scale: refine there (graded away from it).
-    spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_wave);
+    spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_simplex);
     const TetDomainMesh mesh = make_acoustic_domain(radiator.surface, spec);
-    solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, P.fe_degree, options.solver);
+    solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, simplex_degree, options.solver);
   }
 
   // Refuse, before factorizing, a job that will not fit.
@@ -505,7 +516,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
   s << source_sha << '|' << p.name << '|' << p.fe_degree << '|' << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
-    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|'
+    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
@@ -587,7 +598,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   }
   const TriMesh& surface = model.closed ? model.mesh : surrogate.surface;
   const Radiator radiator = make_radiator(surface);
-  const SurfaceLocator locator(surface);
+  const SurfaceLocator locator(surface, model.closed ? std::vector<double>() : surrogate.flux_scale);
   auto shape_on_surface = [&](int i) {
     if (model.closed) return model.shapes[size_t(i)];
     RowMatrixX3d s(surface.num_vertices(), 3);
@@ -727,7 +738,7 @@ std::vector<SurrogateStep> surrogate_thickness_study(const ModalModel& model, in
   for (int h = 0; h <= max_halvings; ++h, t /= 2) {
     const ThickenedShell surrogate = thicken_open_shell(model.mesh, t);
     const Radiator radiator = make_radiator(surrogate.surface);
-    const SurfaceLocator locator(surrogate.surface);
+    const SurfaceLocator locator(surrogate.surface, surrogate.flux_scale);
     RowMatrixX3d shape(surrogate.surface.num_vertices(), 3);
     for (int v = 0; v < shape.rows(); ++v) shape.row(v) = model.shapes[size_t(mode)].row(surrogate.source_vertex[size_t(v)]);
     const NeumannData g = [&](const Eigen::Vector3d& x, const Eigen::Vector3d&) {

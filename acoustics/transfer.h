@@ -43,6 +43,7 @@ struct TransferPreset {
   double pml_thickness = 0.5;          // × a
   int pml_layers = 8;                  // geometric, ×1.5 away from R_pml (shells path)
   int generic_pml_layers = 3;          // uniform element layers across the PML (generic path)
+  double generic_pml_wavelengths = 0.25;  // generic path: PML at least this many wavelengths thick
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;

@@ -105,6 +105,19 @@ TEST(TransferShells, HighKaRefinementConverges) {
 // the exterior FEM problem has no interior, so nothing may degrade.
 TEST(TransferShells, InteriorResonanceKaPi) { expect_map_error_below(run(0, 0, M_PI), 1e-2); }
 
+// Generic path (gmsh tetrahedra around the sphere as a 5120-triangle mesh, Neumann data from a
+// vertex field as from a modal model) at low ka, where a PML of uniform tetrahedral layers must be
+// a quarter wavelength thick: the oscillating sphere within 1 %.
+TEST(TransferGeneric, OscillatingSphereLowKa) {
+  SphereTransferCase c;
+  c.n = 1;
+  c.ka = 0.3;
+  c.path = MeshPath::generic;
+  const auto r = run_sphere_transfer_case(c);
+  expect_map_error_below(r, 1e-2);
+  EXPECT_LE(std::abs(r.radiation_damping_error), 1e-2);
+}
+
 // ZMUMPS (LDL^T, sym = 2) and UMFPACK (LU) solve the same complex symmetric system.
 TEST(TransferShells, ZmumpsAndUmfpackAgree) {
   const auto a = run(2, 1, 2.0, "draft", 0, LinearSolverKind::zmumps);
