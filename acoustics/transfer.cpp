@@ -562,6 +562,28 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       throw InputError(modes_path + ": mode " + std::to_string(i) + " has NaN or infinite entries in /modes/shapes",
                        "recompute the modal model");
   }
+  // What radiates (checked before anything is written): the closed surface itself, or an open shell's thickened two-sided surrogate
+  // carrying the mid-surface displacements.
+  ThickenedShell surrogate;
+  double surrogate_t = 0;
+  if (!model.closed) {
+    const double t = surrogate_t = options.surrogate_thickness > 0 ? options.surrogate_thickness
+                                                     : 0.02 * make_radiator(model.mesh).bounding_radius;
+    surrogate = thicken_open_shell(model.mesh, t);
+    spdlog::warn("transfer: open shell: both faces radiate through a surrogate {:.3g} mm thick ({} triangles); "
+                 "its thickness study does not converge yet, so these maps are not validated (README)",
+                 t * 1e3, surrogate.surface.num_triangles());
+  }
+  const TriMesh& surface = model.closed ? model.mesh : surrogate.surface;
+  const Radiator radiator = make_radiator(surface);
+  const SurfaceLocator locator(surface, model.closed ? std::vector<double>() : surrogate.flux_scale);
+  auto shape_on_surface = [&](int i) {
+    if (model.closed) return model.shapes[size_t(i)];
+    RowMatrixX3d s(surface.num_vertices(), 3);
+    for (int v = 0; v < surface.num_vertices(); ++v)
+      s.row(v) = model.shapes[size_t(i)].row(surrogate.source_vertex[size_t(v)]);
+    return s;
+  };
   const std::string sha = source_modes_sha256(model);
   const std::string key = options_key(options, sha);
   const std::string sidecar = out_path + ".partial";
@@ -584,28 +606,6 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   }
   mpi_barrier();
 
-  // What radiates: the closed surface itself, or an open shell's thickened two-sided surrogate
-  // carrying the mid-surface displacements.
-  ThickenedShell surrogate;
-  double surrogate_t = 0;
-  if (!model.closed) {
-    const double t = surrogate_t = options.surrogate_thickness > 0 ? options.surrogate_thickness
-                                                     : 0.02 * make_radiator(model.mesh).bounding_radius;
-    surrogate = thicken_open_shell(model.mesh, t);
-    spdlog::warn("transfer: open shell: both faces radiate through a surrogate {:.3g} mm thick ({} triangles); "
-                 "its thickness study does not converge yet, so these maps are not validated (README)",
-                 t * 1e3, surrogate.surface.num_triangles());
-  }
-  const TriMesh& surface = model.closed ? model.mesh : surrogate.surface;
-  const Radiator radiator = make_radiator(surface);
-  const SurfaceLocator locator(surface, model.closed ? std::vector<double>() : surrogate.flux_scale);
-  auto shape_on_surface = [&](int i) {
-    if (model.closed) return model.shapes[size_t(i)];
-    RowMatrixX3d s(surface.num_vertices(), 3);
-    for (int v = 0; v < surface.num_vertices(); ++v)
-      s.row(v) = model.shapes[size_t(i)].row(surrogate.source_vertex[size_t(v)]);
-    return s;
-  };
   // Degenerate multiplets (eigenvalues equal to 1e-8, i.e. wavenumbers to 5e-9) share one mesh
   // and one factorization; groups, not modes, are spread over the ranks.
   std::vector<std::vector<int>> groups;

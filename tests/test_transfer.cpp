@@ -231,6 +231,7 @@ TEST_F(TransferFiles, ClosedSurfaceMarkedOpenIsRefused) {
     EXPECT_NE(std::string(e.problem()).find("closed"), std::string::npos) << e.problem();
   }
   EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));  // nothing written at all
 }
 
 // The open-shell surrogate is a closed, consistently outward-oriented surface of volume about
