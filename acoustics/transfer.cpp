@@ -57,9 +57,15 @@ TransferPreset transfer_preset(const std::string& name) {
   } else if (name == "standard-direct") {
     p.sampling = "fem";
     p.sample_outer = 2.5;
+  } else if (name == "naive") {
+    // What a plain FEM + PML run does (benchmarks/transfer_vs_naive.sh): the same sample shells
+    // as standard (1.25a..6a), each sampled from the FEM solution, so the domain reaches
+    // 6a·(1 + gap) + PML; uniform layers, no grading. Refined by points_per_wavelength.
+    p.sampling = "fem";
+    p.uniform_layers = true;
   } else {
     throw InputError("unknown transfer preset '" + name + "'",
-                     "use --preset draft, standard, reference or standard-direct");
+                     "use --preset draft, standard, reference, standard-direct or naive");
   }
   return p;
 }
@@ -83,17 +89,29 @@ const char* to_string(MeshPath path) {
 Radiator make_radiator(const TriMesh& surface) {
   Radiator r;
   r.surface = surface;
-  const Eigen::Vector3d lo = surface.vertices.colwise().minCoeff(), hi = surface.vertices.colwise().maxCoeff();
+  // Only the vertices the triangles use: a solid's file also holds its interior FE vertices.
+  std::vector<char> used(size_t(surface.num_vertices()), 0);
+  for (int t = 0; t < surface.num_triangles(); ++t)
+    for (int c = 0; c < 3; ++c) used[size_t(surface.triangles(t, c))] = 1;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(HUGE_VAL), hi = -lo;
+  int count = 0;
+  for (int v = 0; v < surface.num_vertices(); ++v)
+    if (used[size_t(v)]) {
+      lo = lo.cwiseMin(surface.vertices.row(v).transpose());
+      hi = hi.cwiseMax(surface.vertices.row(v).transpose());
+      ++count;
+    }
   r.center = 0.5 * (lo + hi);
   double mean = 0;
-  for (int v = 0; v < surface.num_vertices(); ++v) {
-    const double d = (surface.vertices.row(v).transpose() - r.center).norm();
-    r.bounding_radius = std::max(r.bounding_radius, d);
-    mean += d / surface.num_vertices();
-  }
+  for (int v = 0; v < surface.num_vertices(); ++v)
+    if (used[size_t(v)]) {
+      const double d = (surface.vertices.row(v).transpose() - r.center).norm();
+      r.bounding_radius = std::max(r.bounding_radius, d);
+      mean += d / count;
+    }
   double spread = 0;
   for (int v = 0; v < surface.num_vertices(); ++v)
-    spread = std::max(spread, std::abs((surface.vertices.row(v).transpose() - r.center).norm() - mean));
+    if (used[size_t(v)]) spread = std::max(spread, std::abs((surface.vertices.row(v).transpose() - r.center).norm() - mean));
   if (spread <= 5e-3 * mean) r.sphere_radius = mean;
   return r;
 }
@@ -188,9 +206,18 @@ int estimate_angular_degree(const NeumannData& g, const Eigen::Vector3d& center,
 // from R_pml: at low ka a thin PML stretches r̃ = r + (i/k)∫τ steeply right at R_pml
 // (|dr̃/dr| ~ 1/(k L)), and uniform layers reflect there (measured: 16 % error at ka = 0.1 with 4
 // uniform layers, 0.08 % with 16).
+// With `uniform` (the naive baseline, preset naive): ceil((R_pml − a)/h_wave) equal layers in the air and
+// max(pml_layers, ceil(L/h_wave)) equal layers in the PML.
 std::vector<double> shell_layer_radii(double a, double r_pml, double r_ext, double h_wave, double ratio,
-                                      int pml_layers) {
+                                      int pml_layers, bool uniform = false) {
   std::vector<double> radii{a};
+  if (uniform) {
+    const int n_air = std::max(1, int(std::ceil((r_pml - a) / h_wave - 1e-9)));
+    for (int i = 1; i <= n_air; ++i) radii.push_back(i == n_air ? r_pml : a + (r_pml - a) * i / n_air);
+    const int n_pml = std::max({pml_layers, 2, int(std::ceil((r_ext - r_pml) / h_wave - 1e-9))});
+    for (int i = 1; i <= n_pml; ++i) radii.push_back(i == n_pml ? r_ext : r_pml + (r_ext - r_pml) * i / n_pml);
+    return radii;
+  }
   double r = a;
   while (r < r_pml) {
     const double h = std::min(h_wave, ratio * r);
@@ -342,6 +369,9 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   if (path == MeshPath::shells && radiator.sphere_radius <= 0)
     throw InputError("--mesh-path shells needs a sphere-like object (all vertices within 0.5 % of one radius)",
                      "use --mesh-path generic (or auto) for this object");
+  if (P.uniform_layers && path != MeshPath::shells)
+    throw InputError("the preset '" + P.name + "' (uniform hex layers) needs the shells path (a sphere-like object)",
+                     "use another preset for this object");
 
   // One mesh and one factorization serve every datum (a degenerate multiplet): the mesh is
   // sized for the highest angular degree among them.
@@ -379,7 +409,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     spec.fe_degree = P.fe_degree;
     spec.pml = pml;
     spec.layer_radii = shell_layer_radii(spec.body_radius, pml.inner_radius, pml.outer_radius, h_wave,
-                                         P.max_layer_ratio, P.pml_layers);
+                                         P.max_layer_ratio, P.pml_layers, P.uniform_layers);
     // Angle per cell ≈ (π/2)/s; nodes per angular wavelength 2π/N = 4 s p / N ≥ points-per-order,
     // and the tangential size at R_pml no coarser than the wavelength allows for modes that
     // radiate (N ≥ ka).
@@ -517,7 +547,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|'
-    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << to_string(o.mesh_path) << '|'
+    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
 }

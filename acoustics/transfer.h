@@ -47,9 +47,15 @@ struct TransferPreset {
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;
+  // The benchmark's naive baseline (issue 3, "Performance"): radial layers all p·λ/ppw thick from
+  // the body to R_pml (no ratio·r near-field grading) and the pml_layers equally spaced across the
+  // PML (no ×1.5 growth). Shells path only.
+  bool uniform_layers = false;
 };
-// "draft", "standard", "reference" (multipole sampling) or "standard-direct" (the standard
-// discretization with every shell sampled from a larger FEM domain); InputError otherwise.
+// "draft", "standard", "reference" (multipole sampling), "standard-direct" (the standard
+// discretization with every shell sampled from a larger FEM domain) or "naive" (the benchmark's
+// baseline: standard's sample shells to 6a all sampled from the FEM domain, uniform layers);
+// InputError otherwise.
 TransferPreset transfer_preset(const std::string& name);
 
 enum class MeshPath { automatic, generic, shells };

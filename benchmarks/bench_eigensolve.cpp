@@ -15,20 +15,11 @@
 #include "meshes/generators.h"
 #include "modal/eigen_solve.h"
 #include "modal/shell_energy.h"
+#include "benchmarks/bench_util.h"
 
 using namespace shellsound;
-
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-static std::string loadavg() {
-  std::ifstream in("/proc/loadavg");
-  std::string a, b, c;
-  in >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
+using bench::loadavg;
+using bench::median;
 
 int main(int argc, char** argv) {
   const int triangles = argc > 1 ? std::atoi(argv[1]) : 20000;

@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "common/h5.h"
 #include "modal/modal_model.h"
+#include "synthesis/cubature.h"
 
 namespace shellsound {
 
@@ -96,7 +97,10 @@ std::string describe_ffat(const Provenance& p) {
   return acoustics::ffat_summary(acoustics::read_ffat_file(p.path));
 }
 
-// Later stages add "shellsound.cubature" here: one row, one function.
+// Checked against its schema only: the modal model it belongs to is not at hand here.
+std::string describe_cubature(const Provenance& p) { return cubature_summary(read_cubature(p.path)); }
+
+// Later stages add their schemas here: one row, one function.
 struct SchemaReader {
   const char* schema;
   const char* what;
@@ -105,6 +109,7 @@ struct SchemaReader {
 const SchemaReader kSchemas[] = {
     {"shellsound.modes", "modal model (*.modes.h5)", describe_modes},
     {"shellsound.ffat", "FFAT acoustic transfer maps (*.ffat.h5)", describe_ffat},
+    {"shellsound.cubature", "optimized cubature of the reduced nonlinear forces (*.cubature.h5)", describe_cubature},
 };
 
 std::string known_schemas() {

@@ -14,12 +14,18 @@
 #include "meshes/generators.h"
 #include "meshes/mesh_checks.h"
 #include "meshes/mesh_io.h"
+#include "meshes/tetrahedralize.h"
 #include "modal/shell_modes.h"
+#include "modal/solid_modes.h"
 #include "modal/vtu_writer.h"
 #include "synthesis/artifact_info.h"
+#include "synthesis/cli_commands.h"
+#include "synthesis/synth.h"
 #include "validation/sphere_transfer.h"
 #include "validation/convergence.h"
+#include "validation/nonlinear_backbone.h"
 #include "validation/shell_validation.h"
+#include "validation/solid_validation.h"
 
 namespace shellsound {
 namespace {
@@ -175,16 +181,84 @@ void add_modes_options(CLI::App* cmd, ModesArgs& a) {
 }
 
 void add_modes_command(CLI::App& app, ModesArgs& a) {
-  auto* cmd = app.add_subcommand("modes", "Thin-shell modal analysis of a surface mesh -> *.modes.h5");
+  auto* cmd = app.add_subcommand("modes", "Modal analysis of a surface mesh -> *.modes.h5: a thin shell (default), or "
+                                          "with --solid the solid it encloses (tetrahedra, deal.II)");
   cmd->add_option("mesh", a.mesh, "surface mesh (.obj, .stl, .ply, .msh)")->required();
   cmd->add_option("--units", a.units, "m | cm | mm: the mesh file's length unit");
   cmd->add_flag("--require-closed", a.require_closed, "refuse an open mesh (for objects that must be closed)");
   cmd->add_option("-o,--output", a.output, "output modal model (*.modes.h5)")->required();
   add_modes_options(cmd, a);
-  cmd->final_callback([&a]() {
+  // Solid options (modal/solid_modes.h, meshes/tetrahedralize.h); kept alive by the callback.
+  struct SolidArgs {
+    bool solid = false, no_count_check = false;
+    int fe_degree = 2, through = 2;
+    double max_edge = 0;
+  };
+  auto sa = std::make_shared<SolidArgs>();
+  cmd->add_flag("--solid", sa->solid, "fill the closed surface with tetrahedra and analyse the solid");
+  cmd->add_option("--fe-degree", sa->fe_degree, "solid: 2 quadratic (default) | 1 linear (locks in bending)")
+      ->capture_default_str();
+  cmd->add_option("--max-edge", sa->max_edge, "solid: largest tetrahedron edge (m; default the surface's mean edge)");
+  cmd->add_option("--elements-through-thickness", sa->through,
+                  "solid: refine the surface so that at least this many elements span every wall")
+      ->capture_default_str();
+  cmd->add_flag("--no-count-check", sa->no_count_check,
+                "solid: skip the inertia count that checks no mode was missed (one simplicial LDL^T of K - lambda M; "
+                "on 3-D P2 meshes it costs several times the whole Lanczos solve)");
+  cmd->final_callback([&a, sa]() {
     require_writable_output(a.output);
     const TriMesh mesh = read_mesh(a.mesh);
-    const ModalModel model = run_modes(a, mesh, a.mesh);
+    ModalModel model;
+    if (!sa->solid) {
+      model = run_modes(a, mesh, a.mesh);
+    } else {
+      if (sa->fe_degree != 1 && sa->fe_degree != 2)
+        throw InputError("--fe-degree " + std::to_string(sa->fe_degree) + ": solids take 1 or 2",
+                         "use --fe-degree 2 (quadratic, default) or 1 (linear)");
+      if (sa->through < 1) throw InputError("--elements-through-thickness must be at least 1", "e.g. 2 (default)");
+      if (sa->max_edge < 0) throw InputError("--max-edge must be positive", "give a length in metres, or leave it out");
+      Material material = load_material(a.material);
+      material.thickness = 0;
+      validate_material(material, false);
+      TriMesh surface = mesh;
+      MeshCheckOptions check;
+      check.source = a.mesh;
+      check.require_closed = true;  // a solid is the inside of a closed surface
+      if (!a.units.empty()) check.units = parse_length_unit(a.units);
+      const MeshReport rep = check_and_prepare_mesh(surface, check);
+      spdlog::info("{}: {} vertices, {} triangles, closed, {} component(s)", a.mesh, rep.vertices, rep.triangles,
+                   rep.components);
+      TetMeshOptions to;
+      to.max_edge_length = sa->max_edge;
+      to.min_elements_through_thickness = sa->through;
+      to.source = a.mesh;
+      const TetMesh tet = tetrahedralize(surface, to);
+      SolidModesOptions opt;
+      opt.fe_degree = sa->fe_degree;
+      opt.solve.verify_count = !sa->no_count_check;
+      if (a.modes_given()) {
+        if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
+                                           "give the number of elastic modes wanted, e.g. --modes 50");
+        opt.solve.num_modes = a.modes;
+      }
+      if (a.fmax != 0) {
+        if (a.fmax < 0) throw InputError("--fmax must be positive", "give a frequency in Hz, e.g. --fmax 5000");
+        opt.solve.fmax_hz = a.fmax;
+      }
+      if (!a.band.empty()) {
+        opt.solve.band_lo_hz = a.band[0];
+        opt.solve.band_hi_hz = a.band[1];
+      }
+      if (!a.modes_given() && a.fmax == 0 && a.band.empty()) opt.solve.num_modes = 50;
+      SolidModesReport report;
+      model = compute_solid_modes(tet, material, opt, &report);
+      spdlog::info("solid: {} tetrahedra, {} unknowns (P{}), mesh {:.2f} s, assembly {:.2f} s, factorization {:.2f} s, "
+                   "Lanczos {:.2f} s (of which inertia check {:.2f} s), {} rigid modes removed, max backward error {:.2e}",
+                   report.tetrahedra, report.unknowns, opt.fe_degree, tet.seconds, report.assembly_seconds,
+                   report.solve.factor_seconds, report.solve.lanczos_seconds, report.solve.verify_seconds,
+                   model.rigid_modes_removed,
+                   model.residuals.maxCoeff());
+    }
     write_outputs(model, a);
     print_frequency_table(model, stdout);
     std::printf("wrote %s (%d modes, %d rigid removed)\n", a.output.c_str(), model.num_modes(),
@@ -201,7 +275,7 @@ struct DemoArgs {
 
 void add_demo_command(CLI::App& app, DemoArgs& d) {
   auto* cmd = app.add_subcommand("demo", "The main job on the default object: a steel can (r 0.08 m, h 0.2 m, open "
-                                         "top, wall 0.5 mm, ~20k triangles): mesh, modes, frequency table");
+                                         "top, wall 0.5 mm, ~20k triangles): mesh, modes, frequency table, a struck sound (WAV)");
   cmd->add_option("-o,--output", d.out_dir, "output directory")->capture_default_str();
   cmd->add_option("--triangles", d.triangles, "target triangle count")->capture_default_str();
   d.modes.thickness = 5e-4;
@@ -221,7 +295,13 @@ void add_demo_command(CLI::App& app, DemoArgs& d) {
     std::printf("default object: steel can, radius 0.08 m, height 0.2 m, open top, wall %.2g m, %d triangles\n",
                 d.modes.thickness, mesh.num_triangles());
     print_frequency_table(model, stdout);
-    std::printf("wrote %s and %s in %.1f s\n", mesh_path.c_str(), d.modes.output.c_str(), wall_seconds() - t0);
+    // The sound: one strike on the rim, linear modal synthesis with the monopole model (the FFAT
+    // maps of `shellsound transfer` replace it when given in the scene).
+    const std::string scene_path = d.out_dir + "/can.scene.json", wav_path = d.out_dir + "/can.wav";
+    write_strike_scene(model, "can.modes.h5", scene_path);
+    const SynthReport sound = run_synth(scene_path, wav_path);
+    std::printf("wrote %s, %s, %s and %s in %.1f s\n%s", mesh_path.c_str(), d.modes.output.c_str(), scene_path.c_str(),
+                wav_path.c_str(), wall_seconds() - t0, describe(sound).c_str());
   });
 }
 
@@ -244,7 +324,7 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
                                              "`mpirun -np N shellsound transfer ...` spreads the modes over ranks");
   cmd->add_option("modes", t.modes_path, "modal model (*.modes.h5)")->required();
   cmd->add_option("-o,--output", t.out_path, "output FFAT maps (*.ffat.h5)")->required();
-  cmd->add_option("--preset", t.preset, "draft | standard | reference")->capture_default_str();
+  cmd->add_option("--preset", t.preset, "draft | standard | reference | standard-direct | naive (the benchmark baseline)")->capture_default_str();
   cmd->add_option("--mesh-path", t.mesh_path, "auto | generic (gmsh tetrahedra) | shells (concentric hexes)")
       ->capture_default_str();
   cmd->add_option("--solver", t.solver, "zmumps (complex symmetric LDL^T) | umfpack (LU)")->capture_default_str();
@@ -318,7 +398,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
                                              "shells (spheres, plates), convergence (default can), "
                                              "spheres (acoustic transfer vs exact radiators)");
-  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate")->required();
+  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate | solids")->required();
   cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
   cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
   cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
@@ -385,8 +465,13 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
                       s.change < 0 ? "-" : std::to_string(s.change).c_str(), s.unknowns, s.seconds);
         md += line;
       }
+    } else if (v.study == "solids") {
+      SolidStudyOptions o;
+      md = run_solid_study(o);
+    } else if (v.study == "backbone") {
+      md = run_backbone_report();
     } else {
-      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres or surrogate");
+      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres, surrogate, solids or backbone");
     }
     write_text(v.out_dir + "/" + v.study + ".md", md);
     std::fputs(md.c_str(), stdout);
@@ -417,6 +502,8 @@ int run_cli(int argc, char** argv) {
   add_transfer_command(app, transfer_args);
   FfatEvalArgs ffat_eval_args;
   add_ffat_eval_command(app, ffat_eval_args);
+  add_cubature_command(app);
+  add_synth_command(app);
 
   try {
     app.parse(argc, argv);

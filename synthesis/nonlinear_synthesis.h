@@ -1,0 +1,56 @@
+#pragma once
+// Reduced nonlinear synthesis (formulas.md §6.6): in the reduced coordinates q (modes, unit mass)
+//   q̈_i + d_i q̇_i + λ_i q_i = J_i δ(t − t0) − r_i(q),   r = ∇V the nonlinear remainder,
+// each mode's linear part advanced exactly by the two-pole recursion of James & Pai (DyRT eq. 19),
+//   q^k = 2ε cos θ q^{k-1} − ε² q^{k-2} + (2/(3ωω_d)) [ε cos(θ+γ) − ε² cos(2θ+γ)] Q^{k-1},
+// ε = e^{−ξωτ}, θ = ω_d τ, γ = arcsin ξ, with the remainder Q^{k-1} = −r(q^{k-1}) added
+// explicitly (a symmetric two-step, Gautschi-type scheme: exact when r = 0, for any step τ).
+// The analytic signal of each coordinate comes from the recursion's states: for a free solution
+// q^k = Re(C z^k), q̂^k = q^k + i (q^{k+1}/ε − ε q^{k-1}) / (2 sin θ) (symmetric in time).
+//
+// Energy guard: E = Σ_i ½ ω_i² |q̂_i|² + V(q) (the oscillators' energy from their analytic
+// amplitude, exact for the linear part at any step, plus the remainder's potential) must stay
+// within (1 + energy_tolerance) of the energy the impulses put in (measured as E's jump at each
+// impulse). When it does not, the whole sound is recomputed with twice as many sub-steps per
+// sample, up to max_substeps; past that the run stops with NumericalError (no WAV): never a
+// limiter or clipping.
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "synthesis/modal_synthesis.h"
+
+namespace shellsound {
+
+// V(q) and, when force != nullptr, ∇V(q) (the remainder r(q)).
+using RemainderFunction = std::function<double(const Eigen::VectorXd& q, Eigen::VectorXd* force)>;
+
+struct NonlinearSynthesisOptions {
+  int substeps = 1;               // sub-steps per output sample to start with
+  int max_substeps = 16;
+  double energy_tolerance = 0.02;
+  bool record_energy = false;     // keep E at every output sample
+  // Coordinates held quasi-statically, λ_i q_i = −r_i(q) (lagged one step), instead of integrated:
+  // the stiff augmentation vectors (modal derivatives, 20–100 kHz), whose audio-rate recursion
+  // would get their slow, forced response wrong (the scheme's static gain is (2/3)(cos θ − cos 2θ)
+  // / (2 − 2cos θ), not 1, once θ = ωτ is not small). They are silent and take no impulse.
+  std::vector<bool> quasi_static;
+};
+
+struct NonlinearSynthesisResult {
+  std::vector<double> samples;    // Σ_i Re{c_i q̂_i} at the output rate
+  std::vector<double> energy;     // E per output sample (record_energy)
+  Eigen::VectorXd peak_mode_energy;  // max over time of ½ ω_i² |q̂_i|², per mode
+  double input_energy = 0, max_energy = 0;
+  double max_remainder_energy = 0;   // max V(q) (how nonlinear the motion was)
+  int substeps = 1;                  // sub-steps per sample the finished run used
+};
+
+// Every dynamic mode must be underdamped (d_i/2 < ω_i); modes above the output Nyquist frequency are
+// integrated (they couple) but not heard (c_i is ignored for them).
+NonlinearSynthesisResult synthesize_nonlinear(const ModalOscillators& osc, const std::vector<ModalImpulse>& impulses,
+                                              const Eigen::VectorXcd& transfer, int num_samples,
+                                              const RemainderFunction& remainder,
+                                              const NonlinearSynthesisOptions& options = {});
+
+}  // namespace shellsound

@@ -1,0 +1,846 @@
+#include "synthesis/reduced_forces.h"
+
+#include <immintrin.h>
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <type_traits>
+
+#include "common/error.h"
+#include "modal/dual.h"
+#include "modal/shell_energy.h"
+
+namespace shellsound {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Element kernels. The bending edge values replicate ShellEnergy::triangle_bending (mid-edge
+// directors, rotated about the edge by φ + ψ̄; b(e_k, e_k) = 2 e_k·(d_{k+1} − d_{k+2})), on
+// positions relative to the element's centroid (the energy is translation invariant; small
+// coordinates keep x̄ + u accurate for tiny u). The tests compare them with ShellEnergy.
+// ---------------------------------------------------------------------------------------------
+
+template <class S>
+Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3<S>* flap, const S& phi,
+                         double sign, double rest_offset) {
+  const Vec3<S>& a = x[(k + 1) % 3];
+  const Vec3<S>& b = x[(k + 2) % 3];
+  Vec3<S> m = n;
+  if (flap) {
+    const Vec3<S> n_flap = normalized(cross(a - b, *flap - b));
+    m = normalized(n + n_flap);
+  }
+  const Vec3<S> t = normalized(b - a) * sign;
+  const S angle = phi + rest_offset;
+  return m * cos_ad(angle) + cross(t, m) * sin_ad(angle);
+}
+
+// Q(ε) = (1−ν) tr(M²) + ν (tr M)², M = ā⁻¹ B(ε), B = [[ε_1, (ε_0−ε_1−ε_2)/2], [·, ε_2]] (ShellEnergy).
+double edge_form(const double ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
+  const double b11 = ds[1], b22 = ds[2], b12 = 0.5 * (ds[0] - ds[1] - ds[2]);
+  const double m11 = abar_inv(0, 0) * b11 + abar_inv(0, 1) * b12;
+  const double m12 = abar_inv(0, 0) * b12 + abar_inv(0, 1) * b22;
+  const double m21 = abar_inv(1, 0) * b11 + abar_inv(1, 1) * b12;
+  const double m22 = abar_inv(1, 0) * b12 + abar_inv(1, 1) * b22;
+  const double tr = m11 + m22;
+  return (1.0 - nu) * (m11 * m11 + 2.0 * (m12 * m21) + m22 * m22) + nu * tr * tr;
+}
+
+// Bending edge values ε_b(u) (forward, double) and the vector–Jacobian product
+// grad += J(u)ᵀ v (reverse), written out by hand: forward-mode duals of 21 variables cost about
+// 20 times the energy (10 µs per element here), this costs about 3 times.
+// Reverse rules used: y = c/|c| ⇒ c̄ = (ȳ − y (y·ȳ))/|c|;  z = a × b ⇒ ā = b × z̄, b̄ = z̄ × a;
+// d = m cos θ + (t × m) sin θ ⇒ m̄ = cos θ d̄ + (sin θ d̄) × t, t̄ = m × (sin θ d̄),
+// θ̄ = d̄·(−m sin θ + (t × m) cos θ).
+using V3 = Vec3<double>;
+inline V3 load3(const double* p) { return {p[0], p[1], p[2]}; }
+inline void add3(double* p, const V3& v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
+inline void sub3(double* p, const V3& v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
+inline V3 unit_backward(const V3& y, double length, const V3& ybar) { return (ybar - y * dot(y, ybar)) * (1.0 / length); }
+
+struct BendingTape {
+  V3 x[3], q[3], c, n, cf[3], nf[3], mm[3], m[3], t[3], d[3];
+  double lc, lf[3], lm[3], lt[3], C[3], S[3];
+};
+
+// The straightforward forward pass, s_k = b(e_k, e_k) at x̄ + u; used at rest only, to fill
+// ShellBendingRest.
+void bending_forward_full(const ShellElementRest& r, const double* u, BendingTape& tp, double s[3]) {
+  for (int i = 0; i < 3; ++i) tp.x[i] = load3(r.x[i]) + load3(u + 3 * i);
+  tp.c = cross(tp.x[1] - tp.x[0], tp.x[2] - tp.x[0]);
+  tp.lc = std::sqrt(dot(tp.c, tp.c));
+  tp.n = tp.c * (1.0 / tp.lc);
+  for (int k = 0; k < 3; ++k) {
+    const V3& a = tp.x[(k + 1) % 3];
+    const V3& b = tp.x[(k + 2) % 3];
+    if (r.has_flap[k]) {
+      tp.q[k] = load3(r.x[3 + k]) + load3(u + 9 + 3 * k);
+      tp.cf[k] = cross(a - b, tp.q[k] - b);
+      tp.lf[k] = std::sqrt(dot(tp.cf[k], tp.cf[k]));
+      tp.nf[k] = tp.cf[k] * (1.0 / tp.lf[k]);
+      tp.mm[k] = tp.n + tp.nf[k];
+      tp.lm[k] = std::sqrt(dot(tp.mm[k], tp.mm[k]));
+      tp.m[k] = tp.mm[k] * (1.0 / tp.lm[k]);
+    } else {
+      tp.m[k] = tp.n;
+    }
+    const V3 te = b - a;
+    tp.lt[k] = std::sqrt(dot(te, te));
+    tp.t[k] = te * (1.0 / tp.lt[k]) * r.edge_sign[k];
+    const double theta = u[18 + k] + r.rest_offset[k];
+    tp.C[k] = std::cos(theta);
+    tp.S[k] = std::sin(theta);
+    tp.d[k] = tp.m[k] * tp.C[k] + cross(tp.t[k], tp.m[k]) * tp.S[k];
+  }
+  for (int k = 0; k < 3; ++k) {
+    const V3 e = tp.x[(k + 2) % 3] - tp.x[(k + 1) % 3];
+    s[k] = 2.0 * dot(e, tp.d[(k + 1) % 3] - tp.d[(k + 2) % 3]);
+  }
+}
+
+// y = v/|v| at v = v̄ + Δv, as Δy = y − ȳ without cancellation:
+//   Δy = Δv/|v| − ȳ (|v| − |v̄|)/|v|,  |v| − |v̄| = Δv·(2v̄ + Δv) / (|v| + |v̄|).
+inline V3 unit_delta(const V3& vbar, double lbar, const V3& ybar, const V3& dv, double& length) {
+  const V3 v = vbar + dv;
+  length = std::sqrt(dot(v, v));
+  const double d2 = dot(dv, vbar * 2.0 + dv);
+  return dv * (1.0 / length) - ybar * (d2 / (length * (length + lbar)));
+}
+
+// The bending edge values' change ε_k = s_k(x̄ + u) − s̄_k in perturbation form: every
+// intermediate is its rest value (ShellBendingRest) plus a perturbation computed from u alone
+// (bilinear products expanded, unit vectors by unit_delta, cos(ψ̄+φ) − cos ψ̄ = −2 sin(ψ̄+φ/2)
+// sin(φ/2)), so ε has relative, not absolute, roundoff: the remainder force keeps its slope 2 down
+// to deflections of 1e-8 h (with s(x̄+u) − s̄ the roundoff of the unit directors, ~1e-16 of an
+// edge length, was a floor near 1e-9 |Λq| at 1e-6 h). Also fills the tape for bending_backward.
+void bending_forward(const ShellElementRest& r, const double* u, BendingTape& tp, double eps[3]) {
+  const ShellBendingRest& b = r.bend;
+  V3 du[3], xbar[3];
+  for (int i = 0; i < 3; ++i) {
+    du[i] = load3(u + 3 * i);
+    xbar[i] = load3(r.x[i]);
+    tp.x[i] = xbar[i] + du[i];
+  }
+  const V3 E1 = xbar[1] - xbar[0], E2 = xbar[2] - xbar[0], dE1 = du[1] - du[0], dE2 = du[2] - du[0];
+  const V3 dc = cross(E1, dE2) + cross(dE1, E2) + cross(dE1, dE2);
+  const V3 cbar = load3(b.c), nbar = load3(b.n);
+  const V3 dn = unit_delta(cbar, b.lc, nbar, dc, tp.lc);
+  tp.c = cbar + dc;
+  tp.n = nbar + dn;
+  V3 dd[3];
+  for (int k = 0; k < 3; ++k) {
+    const int ia = (k + 1) % 3, ib = (k + 2) % 3;
+    const V3 mbar = load3(b.m[k]);
+    V3 dm;
+    if (r.has_flap[k]) {
+      const V3 dq = load3(u + 9 + 3 * k), qbar = load3(r.x[3 + k]);
+      tp.q[k] = qbar + dq;
+      // cf = (x_a − x_b) × (q − x_b).
+      const V3 P = xbar[ia] - xbar[ib], Q = qbar - xbar[ib], dP = du[ia] - du[ib], dQ = dq - du[ib];
+      const V3 dcf = cross(P, dQ) + cross(dP, Q) + cross(dP, dQ);
+      const V3 dnf = unit_delta(load3(b.cf[k]), b.lf[k], load3(b.nf[k]), dcf, tp.lf[k]);
+      tp.cf[k] = load3(b.cf[k]) + dcf;
+      tp.nf[k] = load3(b.nf[k]) + dnf;
+      const V3 dmm = dn + dnf;
+      tp.mm[k] = load3(b.mm[k]) + dmm;
+      dm = unit_delta(load3(b.mm[k]), b.lm[k], mbar, dmm, tp.lm[k]);
+    } else {
+      dm = dn;
+    }
+    tp.m[k] = mbar + dm;
+    // t = sign · te/|te|, te = x_b − x_a (its rest value is ē_k).
+    const V3 tbar = load3(b.t[k]);
+    const double sign = r.edge_sign[k];
+    const V3 dt = unit_delta(load3(r.ebar[k]), b.lt[k], tbar * sign, du[ib] - du[ia], tp.lt[k]) * sign;
+    tp.t[k] = tbar + dt;
+    // sin and cos of ψ̄ + φ/2 from those of ψ̄ (stored) and φ/2: one sincos per edge.
+    const double half = 0.5 * u[18 + k], sh = std::sin(half), ch = std::cos(half);
+    const double sm = b.S[k] * ch + b.C[k] * sh, cm = b.C[k] * ch - b.S[k] * sh;
+    const double dC = -2.0 * sm * sh, dS = 2.0 * cm * sh;
+    tp.C[k] = b.C[k] + dC;
+    tp.S[k] = b.S[k] + dS;
+    // d = m C + w S, w = t × m:  Δd = Δm C + m̄ ΔC + Δw S + w̄ ΔS.
+    const V3 dw = cross(dt, mbar) + cross(tbar, dm) + cross(dt, dm);
+    dd[k] = dm * tp.C[k] + mbar * dC + dw * tp.S[k] + load3(b.w[k]) * dS;
+    tp.d[k] = load3(b.d[k]) + dd[k];
+  }
+  // ε_k = 2 [Δe_k·(d̄_a − d̄_b) + e_k·(Δd_a − Δd_b)],  e_k = x_{k+2} − x_{k+1}, a = k+1, b = k+2.
+  for (int k = 0; k < 3; ++k) {
+    const int ia = (k + 1) % 3, ib = (k + 2) % 3;
+    const V3 de = du[ib] - du[ia];
+    const V3 e = load3(r.ebar[k]) + de;
+    eps[k] = 2.0 * (dot(de, load3(b.d[ia]) - load3(b.d[ib])) + dot(e, dd[ia] - dd[ib]));
+  }
+}
+
+// grad (21 slots) += J(u)ᵀ v.
+void bending_backward(const ShellElementRest& r, const BendingTape& tp, const double v[3], double* grad) {
+  V3 xb[3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, db[3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, nb(0, 0, 0);
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    const V3 e = tp.x[b] - tp.x[a];
+    const V3 eb = (tp.d[a] - tp.d[b]) * (2.0 * v[k]);
+    xb[b] = xb[b] + eb;
+    xb[a] = xb[a] - eb;
+    db[a] = db[a] + e * (2.0 * v[k]);
+    db[b] = db[b] - e * (2.0 * v[k]);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    const V3& m = tp.m[k];
+    const V3& t = tp.t[k];
+    const V3 wb = db[k] * tp.S[k];  // adjoint of t × m
+    V3 mb = db[k] * tp.C[k] + cross(wb, t);
+    const V3 tb = cross(m, wb);
+    const V3 w = cross(t, m);
+    grad[18 + k] += dot(db[k], w * tp.C[k] - m * tp.S[k]);
+    // t = sign · te/|te|, te = x_b − x_a.
+    const V3 teb = unit_backward(t * r.edge_sign[k], tp.lt[k], tb * r.edge_sign[k]);
+    xb[b] = xb[b] + teb;
+    xb[a] = xb[a] - teb;
+    if (r.has_flap[k]) {
+      const V3 mmb = unit_backward(m, tp.lm[k], mb);
+      nb = nb + mmb;
+      const V3 cfb = unit_backward(tp.nf[k], tp.lf[k], mmb);
+      // cf = (x_a − x_b) × (q − x_b).
+      const V3 p = tp.x[a] - tp.x[b], s = tp.q[k] - tp.x[b];
+      const V3 pb = cross(s, cfb), sb = cross(cfb, p);
+      xb[a] = xb[a] + pb;
+      xb[b] = xb[b] - pb - sb;
+      add3(grad + 9 + 3 * k, sb);
+    } else {
+      nb = nb + mb;
+    }
+  }
+  // n = c/|c|, c = (x1 − x0) × (x2 − x0).
+  const V3 cb = unit_backward(tp.n, tp.lc, nb);
+  const V3 e1 = tp.x[1] - tp.x[0], e2 = tp.x[2] - tp.x[0];
+  const V3 e1b = cross(e2, cb), e2b = cross(cb, e1);
+  xb[1] = xb[1] + e1b;
+  xb[2] = xb[2] + e2b;
+  xb[0] = xb[0] - e1b - e2b;
+  for (int i = 0; i < 3; ++i) add3(grad + 3 * i, xb[i]);
+}
+
+void mat3_vec(const double P[3][3], const double v[3], double out[3]) {
+  for (int i = 0; i < 3; ++i) out[i] = P[i][0] * v[0] + P[i][1] * v[1] + P[i][2] * v[2];
+}
+double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+double ShellRemainderKernel::remainder(const ShellElementRest& r, const double* u, double* rho) {
+  // ---- membrane, closed form: with D_k = u_{k+2} − u_{k+1} the edge's displacement,
+  // ε_k = ē_k·D_k + ½|D_k|² = lin_k + quad_k, so
+  //   W − ½uᵀKu = kĀ [(lin+quad)ᵀP(lin+quad) − linᵀP lin] = kĀ [2 linᵀP quad + quadᵀP quad],
+  //   ρ = 2kĀ Σ_k [(P ε)_k e_k − (P lin)_k ē_k] on u_{k+2} (minus on u_{k+1})
+  //     = 2kĀ Σ_k [(P quad)_k (ē_k + D_k) + (P lin)_k D_k]   (no cancellation for small u).
+  double D[3][3], lin[3], quad[3];
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    for (int c = 0; c < 3; ++c) D[k][c] = u[3 * b + c] - u[3 * a + c];
+    lin[k] = r.ebar[k][0] * D[k][0] + r.ebar[k][1] * D[k][1] + r.ebar[k][2] * D[k][2];
+    quad[k] = 0.5 * (D[k][0] * D[k][0] + D[k][1] * D[k][1] + D[k][2] * D[k][2]);
+  }
+  double Plin[3], Pquad[3];
+  mat3_vec(r.P, lin, Plin);
+  mat3_vec(r.P, quad, Pquad);
+  double V = r.kA_membrane * (2.0 * dot3(lin, Pquad) + dot3(quad, Pquad));
+
+  // ---- bending: ε_b(u) with its Jacobian J(u) by forward differentiation, lin_b = J(0) u,
+  //   W − ½uᵀKu = kĀ (ε−lin)ᵀP(ε+lin),  ρ = 2kĀ [J(u)ᵀ P (ε−lin) + (J(u) − J(0))ᵀ P lin].
+  BendingTape tape;
+  double eps[3];
+  bending_forward(r, u, tape, eps);
+  double lin_b[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 21; ++i) lin_b[k] += r.J0_bending[k][i] * u[i];
+  const double diff[3] = {eps[0] - lin_b[0], eps[1] - lin_b[1], eps[2] - lin_b[2]};
+  const double sum[3] = {eps[0] + lin_b[0], eps[1] + lin_b[1], eps[2] + lin_b[2]};
+  double Pdiff[3], Psum[3], Plin_b[3];
+  mat3_vec(r.P, diff, Pdiff);
+  mat3_vec(r.P, sum, Psum);
+  mat3_vec(r.P, lin_b, Plin_b);
+  V += r.kA_bending * dot3(diff, Psum);
+  if (!rho) return V;
+
+  for (int i = 0; i < 21; ++i) rho[i] = 0.0;
+  const double cm = 2.0 * r.kA_membrane;
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    for (int c = 0; c < 3; ++c) {
+      const double v = cm * (Pquad[k] * (r.ebar[k][c] + D[k][c]) + Plin[k] * D[k][c]);
+      rho[3 * b + c] += v;
+      rho[3 * a + c] -= v;
+    }
+  }
+  // ρ_b = 2kĀ [J(u)ᵀ P ε − J(0)ᵀ P lin] (reverse pass for the first term).
+  const double cb = 2.0 * r.kA_bending;
+  double Peps[3];
+  mat3_vec(r.P, eps, Peps);
+  const double v[3] = {cb * Peps[0], cb * Peps[1], cb * Peps[2]};
+  bending_backward(r, tape, v, rho);
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 21; ++i) rho[i] -= cb * r.J0_bending[k][i] * Plin_b[k];
+  return V;
+}
+
+double ShellRemainderKernel::energy(const ShellElementRest& r, const double* u, double* g) {
+  double eps_m[3], e[3][3];
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    double D[3];
+    for (int c = 0; c < 3; ++c) D[c] = u[3 * b + c] - u[3 * a + c], e[k][c] = r.ebar[k][c] + D[c];
+    eps_m[k] = dot3(r.ebar[k], D) + 0.5 * dot3(D, D);
+  }
+  BendingTape tape;
+  double eps_b[3];
+  bending_forward(r, u, tape, eps_b);
+  double Pm[3], Pb[3];
+  mat3_vec(r.P, eps_m, Pm);
+  mat3_vec(r.P, eps_b, Pb);
+  const double W = r.kA_membrane * dot3(eps_m, Pm) + r.kA_bending * dot3(eps_b, Pb);
+  if (!g) return W;
+  for (int i = 0; i < 21; ++i) g[i] = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    for (int c = 0; c < 3; ++c) {
+      const double v = 2.0 * r.kA_membrane * Pm[k] * e[k][c];
+      g[3 * b + c] += v;
+      g[3 * a + c] -= v;
+    }
+  }
+  const double v[3] = {2.0 * r.kA_bending * Pb[0], 2.0 * r.kA_bending * Pb[1], 2.0 * r.kA_bending * Pb[2]};
+  bending_backward(r, tape, v, g);
+  return W;
+}
+
+namespace {
+
+void require_midedge_shell(const ModalModel& model) {
+  if (model.kind != "shell")
+    throw InputError("modal model of kind '" + model.kind + "': reduced nonlinear forces need a thin-shell model",
+                     "use linear synthesis for solids, or compute shell modes with `shellsound modes` (no --solid)");
+  if (!model.bending_model.empty() && model.bending_model != "midedge")
+    throw InputError("modal model with bending model '" + model.bending_model +
+                         "': the reduced nonlinear forces implement the mid-edge (Kirchhoff-Love) energy only",
+                     "recompute the modes with `shellsound modes ... --bending midedge` (the default)");
+  const EdgeTopology topo = build_edge_topology(model.mesh);
+  if (model.edge_angles.rows() != model.num_modes() || model.edge_angles.cols() != Eigen::Index(topo.edges.size()))
+    throw InputError("modal model: /modes/edge_angles is [" + std::to_string(model.edge_angles.rows()) + ", " +
+                         std::to_string(model.edge_angles.cols()) + "], expected [" +
+                         std::to_string(model.num_modes()) + ", " + std::to_string(topo.edges.size()) +
+                         "] (modes x mesh edges): the nonlinear shell energy needs the modes' director angles",
+                     "recompute the modes with `shellsound modes` (it writes the edge angles)");
+}
+
+}  // namespace
+
+ShellRemainderKernel::ShellRemainderKernel(const ModalModel& model) {
+  require_midedge_shell(model);
+  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
+  const TriMesh& mesh = model.mesh;
+  const EdgeTopology& topo = energy.topology();
+  num_dofs_ = energy.num_dofs();
+  const double E = model.material.youngs_modulus, h = model.material.thickness, nu = model.material.poisson_ratio;
+  const double k_membrane = E * h / (2 * (1 - nu * nu)), k_bending = E * h * h * h / (24 * (1 - nu * nu));
+  const int T = mesh.num_triangles();
+  rest_.resize(size_t(T));
+  dofs_.resize(size_t(T));
+  using V3 = Vec3<double>;
+  for (int t = 0; t < T; ++t) {
+    ShellElementRest& r = rest_[size_t(t)];
+    const std::vector<int> dofs = energy.element_dofs(t);
+    if (dofs.size() != 21) throw NumericalError("ShellRemainderKernel: element " + std::to_string(t) + " has " +
+                                                std::to_string(dofs.size()) + " dofs, expected 21");
+    std::copy(dofs.begin(), dofs.end(), dofs_[size_t(t)].begin());
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 3; ++i) c += mesh.vertices.row(mesh.triangles(t, i)).transpose() / 3.0;
+    auto relative = [&](int v, double out[3]) {
+      for (int k = 0; k < 3; ++k) out[k] = mesh.vertices(v, k) - c[k];
+    };
+    for (int i = 0; i < 3; ++i) relative(mesh.triangles(t, i), r.x[i]);
+    for (int k = 0; k < 3; ++k) {
+      const int ge = topo.triangle_edges[size_t(t)][size_t(k)];
+      const EdgeTopology::Edge& edge = topo.edges[size_t(ge)];
+      r.edge_sign[k] = mesh.triangles(t, (k + 1) % 3) == edge.v0 ? 1.0 : -1.0;
+      r.has_flap[k] = edge.tri[1] >= 0;
+      if (r.has_flap[k]) {
+        const int other = edge.tri[0] == t ? 1 : 0;
+        relative(mesh.triangles(edge.tri[other], edge.local[other]), r.x[3 + k]);
+      } else {
+        for (int j = 0; j < 3; ++j) r.x[3 + k][j] = 0.0;
+      }
+    }
+    V3 x[3], q[3];
+    for (int i = 0; i < 3; ++i) x[i] = V3(r.x[i][0], r.x[i][1], r.x[i][2]);
+    for (int k = 0; k < 3; ++k) {
+      q[k] = V3(r.x[3 + k][0], r.x[3 + k][1], r.x[3 + k][2]);
+      const V3 e = x[(k + 2) % 3] - x[(k + 1) % 3];
+      r.ebar[k][0] = e.x, r.ebar[k][1] = e.y, r.ebar[k][2] = e.z;
+    }
+    // Rest metric ā in the edge basis (e_1, e_2) and the quadratic form P of Q (polarization:
+    // Q is a quadratic form in ε, so P_ij = ½ (Q(e_i + e_j) − Q(e_i) − Q(e_j))).
+    const V3 e1 = x[0] - x[2], e2 = x[1] - x[0];
+    Eigen::Matrix2d abar;
+    abar << dot(e1, e1), dot(e1, e2), dot(e1, e2), dot(e2, e2);
+    const Eigen::Matrix2d abar_inv = abar.inverse();
+    const double area = 0.5 * norm(cross(e1, e2));
+    r.kA_membrane = k_membrane * area;
+    r.kA_bending = k_bending * area;
+    double Qi[3];
+    for (int i = 0; i < 3; ++i) {
+      double v[3] = {0, 0, 0};
+      v[i] = 1;
+      Qi[i] = edge_form(v, abar_inv, nu);
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        double v[3] = {0, 0, 0};
+        v[i] += 1, v[j] += 1;
+        r.P[i][j] = i == j ? Qi[i] : 0.5 * (edge_form(v, abar_inv, nu) - Qi[i] - Qi[j]);
+      }
+    // ψ̄_k exactly as ShellEnergy's constructor: the angle of this face's rest normal from the
+    // shared (mean-normal) director about the edge, so the rest triangle is flat in its frame.
+    const V3 n = normalized(cross(x[1] - x[0], x[2] - x[0]));
+    for (int k = 0; k < 3; ++k) {
+      r.rest_offset[k] = 0;
+      if (!r.has_flap[k]) continue;
+      const V3 dk = midedge_director<double>(x, n, k, &q[k], 0.0, r.edge_sign[k], 0.0);
+      const V3 tk = normalized(x[(k + 2) % 3] - x[(k + 1) % 3]) * r.edge_sign[k];
+      r.rest_offset[k] = std::atan2(dot(n, cross(tk, dk)), dot(n, dk));
+    }
+    // Rest edge values by the same code at u = 0, so ε_b(0) = 0 exactly; then J(0).
+    // The rest values of the bending pass's intermediates.
+    const double zero[21] = {};
+    BendingTape tape;
+    double s0[3];
+    bending_forward_full(r, zero, tape, s0);
+    ShellBendingRest& b = r.bend;
+    auto store = [](const V3& v, double* out) { out[0] = v.x, out[1] = v.y, out[2] = v.z; };
+    store(tape.c, b.c);
+    b.lc = tape.lc;
+    store(tape.n, b.n);
+    for (int k = 0; k < 3; ++k) {
+      if (r.has_flap[k]) {
+        store(tape.cf[k], b.cf[k]);
+        b.lf[k] = tape.lf[k];
+        store(tape.nf[k], b.nf[k]);
+        store(tape.mm[k], b.mm[k]);
+        b.lm[k] = tape.lm[k];
+      } else {
+        for (int j = 0; j < 3; ++j) b.cf[k][j] = b.nf[k][j] = b.mm[k][j] = 0.0;
+        b.lf[k] = b.lm[k] = 1.0;
+      }
+      store(tape.m[k], b.m[k]);
+      b.lt[k] = tape.lt[k];
+      store(tape.t[k], b.t[k]);
+      b.C[k] = tape.C[k];
+      b.S[k] = tape.S[k];
+      store(tape.d[k], b.d[k]);
+      store(cross(tape.t[k], tape.m[k]), b.w[k]);
+    }
+    double eps0[3];
+    bending_forward(r, zero, tape, eps0);
+    // J(0) row by row: row k = J(0)ᵀ e_k by the reverse pass.
+    for (int k = 0; k < 3; ++k) {
+      double v[3] = {0, 0, 0}, row[21] = {};
+      v[k] = 1.0;
+      bending_backward(r, tape, v, row);
+      std::copy(row, row + 21, r.J0_bending[k]);
+    }
+  }
+}
+
+ReducedBasis modal_basis(const ModalModel& model, int num_modes) {
+  require_midedge_shell(model);
+  const int r_all = model.num_modes();
+  if (num_modes > r_all)
+    throw InputError("--modes " + std::to_string(num_modes) + ": the modal model has only " + std::to_string(r_all) +
+                         " modes",
+                     "ask for at most " + std::to_string(r_all) + " modes, or recompute the model with more");
+  const int r = num_modes <= 0 ? r_all : num_modes;
+  const int N = model.mesh.num_vertices();
+  const int E = int(model.edge_angles.cols());
+  ReducedBasis b;
+  b.U.resize(3 * N + E, r);
+  b.eigenvalues = model.eigenvalues.head(r);
+  b.mode_index.resize(size_t(r));
+  for (int j = 0; j < r; ++j) {
+    const RowMatrixX3d& s = model.shapes[size_t(j)];
+    for (int v = 0; v < N; ++v)
+      for (int c = 0; c < 3; ++c) b.U(3 * v + c, j) = s(v, c);
+    b.U.col(j).tail(E) = model.edge_angles.row(j).transpose();
+    b.mode_index[size_t(j)] = j;
+  }
+  return b;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gather u_e = B q and scatter f += Bᵀ c for a point's rows B (n rows of length r, row-major).
+// AVX2/FMA versions when the CPU has them (the build targets baseline x86-64), else scalar.
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+__attribute__((target("avx2,fma"))) void gather_avx2(const double* B, int n, int r, const double* q, double* out) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const double *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    __m256d a0 = _mm256_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
+    int k = 0;
+    for (; k + 4 <= r; k += 4) {
+      const __m256d qv = _mm256_loadu_pd(q + k);
+      a0 = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), qv, a0);
+      a1 = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), qv, a1);
+      a2 = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), qv, a2);
+      a3 = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), qv, a3);
+    }
+    // Horizontal sums of the four accumulators.
+    const __m256d s01 = _mm256_hadd_pd(a0, a1), s23 = _mm256_hadd_pd(a2, a3);
+    const __m256d lo = _mm256_permute2f128_pd(s01, s23, 0x20), hi = _mm256_permute2f128_pd(s01, s23, 0x31);
+    double s[4];
+    _mm256_storeu_pd(s, _mm256_add_pd(lo, hi));
+    for (; k < r; ++k) s[0] += b0[k] * q[k], s[1] += b1[k] * q[k], s[2] += b2[k] * q[k], s[3] += b3[k] * q[k];
+    out[j] = s[0], out[j + 1] = s[1], out[j + 2] = s[2], out[j + 3] = s[3];
+  }
+  for (; j < n; ++j) {
+    const double* b = B + size_t(j) * r;
+    __m256d a = _mm256_setzero_pd();
+    int k = 0;
+    for (; k + 4 <= r; k += 4) a = _mm256_fmadd_pd(_mm256_loadu_pd(b + k), _mm256_loadu_pd(q + k), a);
+    double s[4];
+    _mm256_storeu_pd(s, a);
+    double t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (; k < r; ++k) t += b[k] * q[k];
+    out[j] = t;
+  }
+}
+
+__attribute__((target("avx2,fma"))) void scatter_avx2(const double* B, int n, int r, const double* c, double* f) {
+  int k = 0;
+  for (; k + 8 <= r; k += 8) {
+    __m256d f0 = _mm256_loadu_pd(f + k), f1 = _mm256_loadu_pd(f + k + 4);
+    for (int j = 0; j < n; ++j) {
+      const __m256d cj = _mm256_set1_pd(c[j]);
+      const double* b = B + size_t(j) * r + k;
+      f0 = _mm256_fmadd_pd(cj, _mm256_loadu_pd(b), f0);
+      f1 = _mm256_fmadd_pd(cj, _mm256_loadu_pd(b + 4), f1);
+    }
+    _mm256_storeu_pd(f + k, f0);
+    _mm256_storeu_pd(f + k + 4, f1);
+  }
+  for (; k < r; ++k) {
+    double s = f[k];
+    for (int j = 0; j < n; ++j) s += c[j] * B[size_t(j) * r + k];
+    f[k] = s;
+  }
+}
+
+// Single-precision storage: rows held as float, converted to double on load; all arithmetic in
+// double.
+__attribute__((target("avx2,fma"))) void gather_avx2(const float* B, int n, int r, const double* q, double* out) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const float *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    __m256d a0 = _mm256_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
+    int k = 0;
+    for (; k + 4 <= r; k += 4) {
+      const __m256d qv = _mm256_loadu_pd(q + k);
+      a0 = _mm256_fmadd_pd(_mm256_cvtps_pd(_mm_loadu_ps(b0 + k)), qv, a0);
+      a1 = _mm256_fmadd_pd(_mm256_cvtps_pd(_mm_loadu_ps(b1 + k)), qv, a1);
+      a2 = _mm256_fmadd_pd(_mm256_cvtps_pd(_mm_loadu_ps(b2 + k)), qv, a2);
+      a3 = _mm256_fmadd_pd(_mm256_cvtps_pd(_mm_loadu_ps(b3 + k)), qv, a3);
+    }
+    const __m256d s01 = _mm256_hadd_pd(a0, a1), s23 = _mm256_hadd_pd(a2, a3);
+    const __m256d lo = _mm256_permute2f128_pd(s01, s23, 0x20), hi = _mm256_permute2f128_pd(s01, s23, 0x31);
+    double s[4];
+    _mm256_storeu_pd(s, _mm256_add_pd(lo, hi));
+    for (; k < r; ++k)
+      s[0] += double(b0[k]) * q[k], s[1] += double(b1[k]) * q[k], s[2] += double(b2[k]) * q[k],
+          s[3] += double(b3[k]) * q[k];
+    out[j] = s[0], out[j + 1] = s[1], out[j + 2] = s[2], out[j + 3] = s[3];
+  }
+  for (; j < n; ++j) {
+    const float* b = B + size_t(j) * r;
+    __m256d a = _mm256_setzero_pd();
+    int k = 0;
+    for (; k + 4 <= r; k += 4) a = _mm256_fmadd_pd(_mm256_cvtps_pd(_mm_loadu_ps(b + k)), _mm256_loadu_pd(q + k), a);
+    double s[4];
+    _mm256_storeu_pd(s, a);
+    double t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (; k < r; ++k) t += double(b[k]) * q[k];
+    out[j] = t;
+  }
+}
+
+__attribute__((target("avx2,fma"))) void scatter_avx2(const float* B, int n, int r, const double* c, double* f) {
+  int k = 0;
+  for (; k + 8 <= r; k += 8) {
+    __m256d f0 = _mm256_loadu_pd(f + k), f1 = _mm256_loadu_pd(f + k + 4);
+    for (int j = 0; j < n; ++j) {
+      const __m256d cj = _mm256_set1_pd(c[j]);
+      const float* b = B + size_t(j) * r + k;
+      f0 = _mm256_fmadd_pd(cj, _mm256_cvtps_pd(_mm_loadu_ps(b)), f0);
+      f1 = _mm256_fmadd_pd(cj, _mm256_cvtps_pd(_mm_loadu_ps(b + 4)), f1);
+    }
+    _mm256_storeu_pd(f + k, f0);
+    _mm256_storeu_pd(f + k + 4, f1);
+  }
+  for (; k < r; ++k) {
+    double s = f[k];
+    for (int j = 0; j < n; ++j) s += c[j] * double(B[size_t(j) * r + k]);
+    f[k] = s;
+  }
+}
+
+// AVX-512 versions (8 doubles per vector, masked tails), for CPUs that have it. GCC 12's
+// intrinsics headers fill unused lanes from _mm256_undefined_pd(), which -Wmaybe-uninitialized
+// reports as a false positive; silenced for these functions only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <class T>
+__attribute__((target("avx512f,avx512vl"))) inline __m512d load8(const T* p, __mmask8 m) {
+  if constexpr (std::is_same_v<T, float>) return _mm512_cvtps_pd(_mm256_maskz_loadu_ps(m, p));
+  else return _mm512_maskz_loadu_pd(m, p);
+}
+
+template <class T>
+__attribute__((target("avx512f,avx512vl"))) void gather_avx512(const T* B, int n, int r, const double* q, double* out) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const T *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
+    for (int k = 0; k < r; k += 8) {
+      const __mmask8 m = r - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (r - k)) - 1);
+      const __m512d qv = _mm512_maskz_loadu_pd(m, q + k);
+      a0 = _mm512_fmadd_pd(load8(b0 + k, m), qv, a0);
+      a1 = _mm512_fmadd_pd(load8(b1 + k, m), qv, a1);
+      a2 = _mm512_fmadd_pd(load8(b2 + k, m), qv, a2);
+      a3 = _mm512_fmadd_pd(load8(b3 + k, m), qv, a3);
+    }
+    out[j] = _mm512_reduce_add_pd(a0), out[j + 1] = _mm512_reduce_add_pd(a1);
+    out[j + 2] = _mm512_reduce_add_pd(a2), out[j + 3] = _mm512_reduce_add_pd(a3);
+  }
+  for (; j < n; ++j) {
+    const T* b = B + size_t(j) * r;
+    __m512d a = _mm512_setzero_pd();
+    for (int k = 0; k < r; k += 8) {
+      const __mmask8 m = r - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (r - k)) - 1);
+      a = _mm512_fmadd_pd(load8(b + k, m), _mm512_maskz_loadu_pd(m, q + k), a);
+    }
+    out[j] = _mm512_reduce_add_pd(a);
+  }
+}
+
+template <class T>
+__attribute__((target("avx512f,avx512vl"))) void scatter_avx512(const T* B, int n, int r, const double* c, double* f) {
+  for (int k = 0; k < r; k += 16) {
+    const int left = r - k;
+    const __mmask8 m0 = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1);
+    const __mmask8 m1 = left >= 16 ? __mmask8(0xff) : left > 8 ? __mmask8((1u << (left - 8)) - 1) : __mmask8(0);
+    __m512d f0 = _mm512_maskz_loadu_pd(m0, f + k), f1 = _mm512_maskz_loadu_pd(m1, f + k + 8);
+    for (int j = 0; j < n; ++j) {
+      const __m512d cj = _mm512_set1_pd(c[j]);
+      const T* b = B + size_t(j) * r + k;
+      f0 = _mm512_fmadd_pd(cj, load8(b, m0), f0);
+      if (m1) f1 = _mm512_fmadd_pd(cj, load8(b + 8, m1), f1);
+    }
+    _mm512_mask_storeu_pd(f + k, m0, f0);
+    if (m1) _mm512_mask_storeu_pd(f + k + 8, m1, f1);
+  }
+}
+
+#pragma GCC diagnostic pop
+
+template <class T>
+void gather_scalar(const T* B, int n, int r, const double* q, double* out) {
+  for (int j = 0; j < n; ++j) {
+    double s = 0;
+    for (int k = 0; k < r; ++k) s += double(B[size_t(j) * r + k]) * q[k];
+    out[j] = s;
+  }
+}
+template <class T>
+void scatter_scalar(const T* B, int n, int r, const double* c, double* f) {
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < r; ++k) f[k] += c[j] * double(B[size_t(j) * r + k]);
+}
+
+// Static initializers may run before libgcc has probed the CPU: probe explicitly.
+bool cpu_has(const char* what) {
+  __builtin_cpu_init();
+  if (std::string(what) == "avx2") return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+}
+const bool kHaveAvx2 = cpu_has("avx2");
+const bool kHaveAvx512 = cpu_has("avx512");
+
+template <class T>
+void gather_rows(const T* B, int n, int r, const double* q, double* out) {
+  if (kHaveAvx512) gather_avx512(B, n, r, q, out);
+  else if (kHaveAvx2) gather_avx2(B, n, r, q, out);
+  else gather_scalar(B, n, r, q, out);
+}
+template <class T>
+void scatter_rows(const T* B, int n, int r, const double* c, double* f) {
+  if (kHaveAvx512) scatter_avx512(B, n, r, c, f);
+  else if (kHaveAvx2) scatter_avx2(B, n, r, c, f);
+  else scatter_scalar(B, n, r, c, f);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// The exact remainder: all elements, weight 1, through the full displacement u = U q.
+// ---------------------------------------------------------------------------------------------
+class ExactRemainder final : public ReducedRemainder {
+ public:
+  ExactRemainder(const ModalModel& model, const ReducedBasis& basis) : kernel_(model), U_(basis.U) {
+    if (U_.rows() != kernel_.num_dofs())
+      throw InputError("reduced basis has " + std::to_string(U_.rows()) + " rows, the shell model has " +
+                           std::to_string(kernel_.num_dofs()) + " dofs",
+                       "build the basis with modal_basis() from the same modal model");
+  }
+  int dimension() const override { return int(U_.cols()); }
+  // u = U q and force = Uᵀ g with the same row kernels as the cubature (U row-major).
+  double evaluate(const Eigen::VectorXd& q, Eigen::VectorXd* force) const override {
+    const int r = int(U_.cols()), n = int(U_.rows());
+    Eigen::VectorXd u(n);
+    gather_rows(U_.data(), n, r, q.data(), u.data());
+    Eigen::VectorXd g;
+    if (force) g = Eigen::VectorXd::Zero(n);
+    double V = 0, ue[21], rho[21];
+    for (int e = 0; e < kernel_.num_elements(); ++e) {
+      const std::array<int, 21>& dofs = kernel_.element_dofs(e);
+      for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
+      V += ShellRemainderKernel::remainder(kernel_.rest(e), ue, force ? rho : nullptr);
+      if (force)
+        for (int i = 0; i < 21; ++i)
+          if (dofs[size_t(i)] >= 0) g[dofs[size_t(i)]] += rho[i];
+    }
+    if (force) {
+      force->setZero(r);
+      scatter_rows(U_.data(), n, r, g.data(), force->data());
+    }
+    return V;
+  }
+
+ private:
+  ShellRemainderKernel kernel_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> U_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The cubature remainder. Layout: arena_ holds, point after point, that point's used rows of U
+// (n_p ≤ 21 rows × r doubles, row-major, 64-byte aligned starts); rest_ the points' rest data in
+// the same order; slots_ which local slot each row feeds. One evaluation streams arena_ once.
+// ---------------------------------------------------------------------------------------------
+template <class T>
+class CubatureRemainder final : public ReducedRemainder {
+ public:
+  CubatureRemainder(const ModalModel& model, const ReducedBasis& basis, const CubatureRule& rule) : r_(basis.dimension()) {
+    if (rule.elements.size() != rule.weights.size())
+      throw InputError("cubature rule: " + std::to_string(rule.elements.size()) + " elements but " +
+                           std::to_string(rule.weights.size()) + " weights",
+                       "retrain it with `shellsound cubature`");
+    if (rule.num_modes != 0 && rule.num_modes != r_)
+      throw InputError("cubature rule trained for r = " + std::to_string(rule.num_modes) +
+                           " modes, the reduced basis has " + std::to_string(r_),
+                       "use the same number of modes as the cubature file (or retrain with `shellsound cubature "
+                       "--modes " + std::to_string(r_) + "`)");
+    if (!rule.mode_index.empty() && rule.mode_index != basis.mode_index)
+      throw InputError("cubature rule trained for another basis (its mode list differs from the basis's)",
+                       "retrain it with `shellsound cubature` for this basis");
+    const ShellRemainderKernel kernel(model);
+    if (basis.U.rows() != kernel.num_dofs())
+      throw InputError("reduced basis has " + std::to_string(basis.U.rows()) + " rows, the shell model has " +
+                           std::to_string(kernel.num_dofs()) + " dofs",
+                       "build the basis with modal_basis() from the same modal model");
+    const size_t stride_align = 64 / sizeof(T);  // values per 64 bytes
+    size_t total = 0;
+    for (size_t p = 0; p < rule.elements.size(); ++p) {
+      const int e = rule.elements[p];
+      if (e < 0 || e >= kernel.num_elements())
+        throw InputError("cubature rule: element " + std::to_string(e) + " is out of range (the model has " +
+                             std::to_string(kernel.num_elements()) + " elements)",
+                         "retrain it with `shellsound cubature` for this model");
+      if (!(rule.weights[p] >= 0) || !std::isfinite(rule.weights[p]))
+        throw InputError("cubature rule: weight " + std::to_string(p) + " is negative or not finite",
+                         "retrain it with `shellsound cubature`");
+      Point pt;
+      pt.weight = rule.weights[p];
+      pt.offset = total;
+      const std::array<int, 21>& dofs = kernel.element_dofs(e);
+      for (int i = 0; i < 21; ++i)
+        if (dofs[size_t(i)] >= 0) pt.slots[pt.rows++] = i;
+      total += (size_t(pt.rows) * size_t(r_) + stride_align - 1) / stride_align * stride_align;
+      points_.push_back(pt);
+      rest_.push_back(kernel.rest(e));
+    }
+    arena_storage_.assign(total + stride_align, 0.0);
+    // 64-byte aligned base.
+    const size_t mis = (reinterpret_cast<uintptr_t>(arena_storage_.data()) / sizeof(T)) % stride_align;
+    arena_ = arena_storage_.data() + (mis ? stride_align - mis : 0);
+    for (size_t p = 0; p < points_.size(); ++p) {
+      const std::array<int, 21>& dofs = kernel.element_dofs(rule.elements[p]);
+      T* B = arena_ + points_[p].offset;
+      for (int j = 0; j < points_[p].rows; ++j) {
+        const int dof = dofs[size_t(points_[p].slots[j])];
+        for (int k = 0; k < r_; ++k) B[size_t(j) * size_t(r_) + size_t(k)] = T(basis.U(dof, k));
+      }
+    }
+  }
+  int dimension() const override { return r_; }
+  double evaluate(const Eigen::VectorXd& q, Eigen::VectorXd* force) const override {
+    if (force) force->setZero(r_);
+    double V = 0, rows[21], u[21], rho[21], c[21];
+    for (size_t p = 0; p < points_.size(); ++p) {
+      const Point& pt = points_[p];
+      const T* B = arena_ + pt.offset;
+      gather_rows(B, pt.rows, r_, q.data(), rows);
+      // Ask for the next point's rows now, so that memory works while the kernel computes.
+      if (p + 1 < points_.size()) {
+        const char* next = reinterpret_cast<const char*>(arena_ + points_[p + 1].offset);
+        const size_t bytes = size_t(points_[p + 1].rows) * size_t(r_) * sizeof(T);
+        for (size_t b = 0; b < bytes; b += 64) _mm_prefetch(next + b, _MM_HINT_T1);
+      }
+      for (int i = 0; i < 21; ++i) u[i] = 0.0;
+      for (int j = 0; j < pt.rows; ++j) u[pt.slots[j]] = rows[j];
+      V += pt.weight * ShellRemainderKernel::remainder(rest_[p], u, force ? rho : nullptr);
+      if (!force) continue;
+      for (int j = 0; j < pt.rows; ++j) c[j] = pt.weight * rho[pt.slots[j]];
+      scatter_rows(B, pt.rows, r_, c, force->data());
+    }
+    return V;
+  }
+
+ private:
+  struct Point {
+    size_t offset = 0;
+    int rows = 0;
+    int slots[21];
+    double weight = 0;
+  };
+  int r_;
+  std::vector<Point> points_;
+  std::vector<ShellElementRest> rest_;
+  std::vector<T> arena_storage_;
+  T* arena_ = nullptr;
+};
+
+}  // namespace
+
+std::unique_ptr<ReducedRemainder> make_exact_remainder(const ModalModel& model, const ReducedBasis& basis) {
+  return std::make_unique<ExactRemainder>(model, basis);
+}
+
+std::unique_ptr<ReducedRemainder> make_cubature_remainder(const ModalModel& model, const ReducedBasis& basis,
+                                                          const CubatureRule& rule, CubatureStorage storage) {
+  if (storage == CubatureStorage::float32) return std::make_unique<CubatureRemainder<float>>(model, basis, rule);
+  return std::make_unique<CubatureRemainder<double>>(model, basis, rule);
+}
+
+}  // namespace shellsound
