@@ -398,7 +398,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
                                              "shells (spheres, plates), convergence (default can), "
                                              "spheres (acoustic transfer vs exact radiators)");
-  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate | solids")->required();
+  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate | solids | solids-cost | backbone")->required();
   cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
   cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
   cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
@@ -468,10 +468,12 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
     } else if (v.study == "solids") {
       SolidStudyOptions o;
       md = run_solid_study(o);
+    } else if (v.study == "solids-cost") {
+      md = run_solid_cost_study();
     } else if (v.study == "backbone") {
       md = run_backbone_report();
     } else {
-      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres, surrogate, solids or backbone");
+      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres, surrogate, solids, solids-cost or backbone");
     }
     write_text(v.out_dir + "/" + v.study + ".md", md);
     std::fputs(md.c_str(), stdout);

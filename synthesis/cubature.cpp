@@ -534,7 +534,15 @@ std::string cubature_summary(const CubatureRule& r) {
   double wsum = 0;
   for (double w : r.weights) wsum += w;
   line("points", std::to_string(r.num_points()) + " triangles, weights sum " + fmt("%.6g", wsum));
-  line("basis", std::to_string(r.num_modes) + " modes");
+  {
+    int modes = 0;
+    for (int j : r.mode_index) modes += j >= 0;
+    line("basis", std::to_string(modes) + " modes" +
+                      (r.num_modes > modes ? " + " + std::to_string(r.num_modes - modes) +
+                                                 " modal derivatives (of the first " +
+                                                 std::to_string(r.derivative_source_modes) + " modes)"
+                                           : std::string()));
+  }
   line("training error", fmt("%.4f", r.training_error) + " (tolerance " + fmt("%g", r.tolerance) + ", budget " +
                              std::to_string(r.max_points) + " points)");
   line("held-out error", fmt("%.4f", r.holdout_error) + " at the training magnitude, " +

@@ -78,8 +78,10 @@ void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rul
 
 std::vector<double> render_object(const ObjectDynamics& d, int num_samples, RenderStats* stats) {
   RenderStats st;
-  st.modes = int(d.oscillators.lambda.size());
-  for (const auto& why : modes_that_cannot_ring(d.oscillators)) st.modes_silent += !why.empty();
+  for (bool s : d.nonlinear_options.quasi_static) st.derivative_coordinates += s;
+  st.modes = int(d.oscillators.lambda.size()) - st.derivative_coordinates;
+  const auto why = modes_that_cannot_ring(d.oscillators);
+  for (int i = 0; i < st.modes; ++i) st.modes_silent += !why[size_t(i)].empty();
   std::vector<double> out;
   if (!d.nonlinear) {
     out = synthesize_linear(d.oscillators, d.impulses, d.transfer, num_samples);

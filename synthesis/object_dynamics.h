@@ -56,7 +56,8 @@ ObjectDynamics build_object_dynamics(const ModalModel& model, const acoustics::F
 void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rule, ObjectDynamics& d);
 
 struct RenderStats {
-  int modes = 0, modes_silent = 0, substeps = 1;
+  int modes = 0, modes_silent = 0, substeps = 1;  // modes: the modal model's; silent: of those, cannot ring
+  int derivative_coordinates = 0;                  // quasi-static augmentation coordinates (nonlinear)
   double input_energy = 0, max_energy = 0;
 };
 std::vector<double> render_object(const ObjectDynamics& dynamics, int num_samples, RenderStats* stats = nullptr);

@@ -103,6 +103,7 @@ std::vector<double> render_scene(const Scene& scene, SynthReport* report) {
     std::vector<double> p = render_object(o.dynamics, n, &st);
     orep.modes = st.modes;
     orep.modes_silent = st.modes_silent;
+    orep.derivative_coordinates = st.derivative_coordinates;
     orep.substeps = st.substeps;
     orep.input_energy = st.input_energy;
     orep.max_energy = st.max_energy;
@@ -181,8 +182,8 @@ std::string describe(const SynthReport& r) {
                   o.nonlinear ? "nonlinear" : "linear", o.transfer.c_str(), o.modes, o.modes_silent, o.seconds);
     s += line;
     if (o.nonlinear) {
-      std::snprintf(line, sizeof line, ", %d sub-step(s)/sample, peak energy %.3g of input %.3g", o.substeps, o.max_energy,
-                    o.input_energy);
+      std::snprintf(line, sizeof line, ", %d modal-derivative coordinates, %d sub-step(s)/sample, peak energy %.3g of input %.3g",
+                    o.derivative_coordinates, o.substeps, o.max_energy, o.input_energy);
       s += line;
     }
     s += "\n";

@@ -15,6 +15,7 @@ struct ObjectSynthReport {
   std::string name, transfer;
   bool nonlinear = false;
   int modes = 0, modes_silent = 0;  // modes used; of those, modes that cannot ring (above Nyquist, over-damped)
+  int derivative_coordinates = 0;   // nonlinear: modal-derivative coordinates held quasi-statically
   int substeps = 1;                 // nonlinear: sub-steps per sample the run needed
   double input_energy = 0, max_energy = 0;
   double seconds = 0;
