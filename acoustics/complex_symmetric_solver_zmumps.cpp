@@ -7,6 +7,7 @@
 #include <string>
 
 #include "acoustics/complex_symmetric_solver.h"
+#include "common/mpi_session.h"
 #include "common/error.h"
 
 namespace shellsound::acoustics {
@@ -40,7 +41,7 @@ struct ZmumpsSymmetricSolver::State {
 ZmumpsSymmetricSolver::ZmumpsSymmetricSolver() : state_(std::make_unique<State>()) {
   int mpi_initialized = 0;
   MPI_Initialized(&mpi_initialized);
-  if (!mpi_initialized) throw NumericalError("ZMUMPS needs MPI: MPI_Init was not called (start it in main)");
+  if (!mpi_initialized) ensure_mpi();  // ZMUMPS is the OpenMPI build
   auto& id = state_->id;
   id.comm_fortran = int(MPI_Comm_c2f(MPI_COMM_SELF));  // each rank factorizes its own modes
   id.par = 1;

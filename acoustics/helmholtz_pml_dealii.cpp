@@ -25,6 +25,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/mpi_session.h"
 #include "acoustics/acoustic_domain_mesh.h"
 #include "acoustics/helmholtz_pml.h"
 #include "common/error.h"
@@ -443,6 +444,7 @@ void check_pml(const PmlSpec& pml, double body_radius) {
 
 std::unique_ptr<HelmholtzPmlSolver> HelmholtzPmlSolver::on_concentric_shells(const ShellsMeshSpec& spec,
                                                                             LinearSolverKind solver) {
+  ensure_mpi();  // deal.II and ZMUMPS are the MPI builds
   check_pml(spec.pml, spec.body_radius);
   if (spec.layer_radii.size() < 2 || std::abs(spec.layer_radii.front() - spec.body_radius) > 1e-12 * spec.body_radius ||
       std::abs(spec.layer_radii.back() - spec.pml.outer_radius) > 1e-12 * spec.body_radius)
@@ -461,6 +463,7 @@ std::unique_ptr<HelmholtzPmlSolver> HelmholtzPmlSolver::on_tetrahedra(const TetD
                                                                      const Eigen::Vector3d& center,
                                                                      const PmlSpec& pml, int fe_degree,
                                                                      LinearSolverKind solver) {
+  ensure_mpi();  // deal.II and ZMUMPS are the MPI builds
   auto s = std::make_unique<DealiiHelmholtz>(center, pml, solver);
   s->make_tet_grid(mesh, fe_degree);
   s->setup_system();

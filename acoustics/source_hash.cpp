@@ -53,4 +53,10 @@ std::string source_modes_sha256(const ModalModel& model) {
   return h.hex();
 }
 
+std::string sha256_hex(const std::string& bytes) {
+  Sha256 h;
+  h.add(bytes.data(), bytes.size());
+  return h.hex();
+}
+
 }  // namespace shellsound

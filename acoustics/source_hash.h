@@ -12,4 +12,7 @@ namespace shellsound {
 // numbers hash the same whoever wrote them.
 std::string source_modes_sha256(const ModalModel& model);
 
+// Lower-case hex SHA-256 of a byte string (cache keys, file contents).
+std::string sha256_hex(const std::string& bytes);
+
 }  // namespace shellsound

@@ -2,18 +2,26 @@
 
 #include <mpi.h>
 
+#include <cstdlib>
+
 namespace shellsound {
 namespace {
 bool g_started_here = false;
+
 bool mpi_running() {
   int initialized = 0, finalized = 0;
   MPI_Initialized(&initialized);
   MPI_Finalized(&finalized);
   return initialized && !finalized;
 }
-}  // namespace
 
-MpiSession::MpiSession(int* argc, char*** argv) {
+bool launched_by_mpirun() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+void start_mpi(int* argc, char*** argv) {
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (!initialized) {
@@ -21,10 +29,17 @@ MpiSession::MpiSession(int* argc, char*** argv) {
     g_started_here = true;
   }
 }
+}  // namespace
+
+MpiSession::MpiSession(int* argc, char*** argv) {
+  if (launched_by_mpirun()) start_mpi(argc, argv);
+}
 
 MpiSession::~MpiSession() {
   if (g_started_here && mpi_running()) MPI_Finalize();
 }
+
+void ensure_mpi() { start_mpi(nullptr, nullptr); }
 
 int mpi_rank() {
   if (!mpi_running()) return 0;
@@ -40,10 +55,8 @@ int mpi_size() {
   return s;
 }
 
-}  // namespace shellsound
-
-namespace shellsound {
 void mpi_barrier() {
   if (mpi_running()) MPI_Barrier(MPI_COMM_WORLD);
 }
+
 }  // namespace shellsound

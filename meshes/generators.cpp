@@ -350,4 +350,70 @@ TriMesh make_cymbal(double radius, double dome_height, double hole_radius, const
   });
 }
 
+
+const std::vector<std::string>& shape_names() {
+  static const std::vector<std::string> names = {"sphere", "icosphere", "plate", "disc", "can", "bowl", "cymbal"};
+  return names;
+}
+
+std::vector<std::string> shape_parameter_names(const std::string& shape) {
+  static const std::map<std::string, std::vector<std::string>> params = {
+      {"sphere", {"radius"}},
+      {"icosphere", {"radius", "subdivisions", "frequency"}},
+      {"plate", {"a", "b"}},
+      {"disc", {"radius"}},
+      {"can", {"radius", "height"}},
+      {"bowl", {"rim_radius", "depth"}},
+      {"cymbal", {"radius", "dome_height", "hole_radius"}}};
+  const auto it = params.find(shape);
+  if (it == params.end()) return {};
+  std::vector<std::string> names = it->second;
+  if (shape != "icosphere") names.insert(names.end(), {"triangles", "edge_length", "junction_refinement"});
+  return names;
+}
+
+void set_shape_parameter(ShapeSpec& spec, const std::string& name, double value) {
+  const std::vector<std::string> allowed = shape_parameter_names(spec.shape);
+  if (allowed.empty())
+    throw InputError("unknown shape '" + spec.shape + "'", "use sphere, icosphere, plate, disc, can, bowl or cymbal");
+  if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw InputError(spec.shape + " takes no parameter '" + name + "'", "use " + list);
+  }
+  if (!std::isfinite(value)) throw InputError(name + " is not finite", "give a finite number");
+  const bool count = name == "triangles" || name == "subdivisions" || name == "frequency";
+  if (count && value != std::floor(value)) throw InputError(name + " must be a whole number", "give an integer");
+  if (name == "junction_refinement" ? !(value > 0 && value <= 1) : (name == "frequency" ? value < 0 : !(value > 0)))
+    throw InputError(name + " = " + std::to_string(value) + " is out of range",
+                     name == "junction_refinement" ? "give a fraction in (0, 1]" : "give a positive value (metres for lengths)");
+  if (name == "radius") spec.radius = value;
+  else if (name == "height") spec.height = value;
+  else if (name == "a") spec.a = value;
+  else if (name == "b") spec.b = value;
+  else if (name == "depth") spec.depth = value;
+  else if (name == "rim_radius") spec.rim_radius = value;
+  else if (name == "dome_height") spec.dome_height = value;
+  else if (name == "hole_radius") spec.hole_radius = value;
+  else if (name == "subdivisions") spec.subdivisions = int(value);
+  else if (name == "frequency") spec.frequency = int(value);
+  else if (name == "triangles") spec.size.triangles = int(value);
+  else if (name == "edge_length") spec.size.edge_length = value;
+  else if (name == "junction_refinement") spec.size.junction_refinement = value;
+}
+
+TriMesh make_shape(const ShapeSpec& a) {
+  MeshSize size = a.size;
+  if (a.shape != "icosphere" && size.edge_length <= 0 && size.triangles <= 0) size.triangles = 20000;
+  if (a.shape == "icosphere")
+    return a.frequency > 0 ? make_geodesic_sphere(a.radius, a.frequency) : make_icosphere(a.radius, a.subdivisions);
+  if (a.shape == "sphere") return make_sphere(a.radius, size);
+  if (a.shape == "plate") return make_plate(a.a, a.b, size);
+  if (a.shape == "disc") return make_disc(a.radius, size);
+  if (a.shape == "can") return make_can(a.radius, a.height, size);
+  if (a.shape == "bowl") return make_bowl(a.rim_radius, a.depth, size);
+  if (a.shape == "cymbal") return make_cymbal(a.radius, a.dome_height, a.hole_radius, size);
+  throw InputError("unknown shape '" + a.shape + "'", "use sphere, icosphere, plate, disc, can, bowl or cymbal");
+}
+
 }  // namespace shellsound

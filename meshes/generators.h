@@ -3,7 +3,9 @@
 // Frontal-Delaunay algorithm (unstructured) by default. Sizes in metres. Each generator takes a
 // target edge length, or a target triangle count from which the edge length is derived
 // (h = sqrt(4 A / (sqrt(3) T)) for surface area A).
+#include <map>
 #include <string>
+#include <vector>
 
 #include "meshes/tri_mesh.h"
 
@@ -32,5 +34,23 @@ TriMesh make_bowl(double rim_radius, double depth, const MeshSize& size);
 // A shallow spherical dome of outer radius `radius`, dome height `dome_height`, with a centre
 // hole of radius `hole_radius`.
 TriMesh make_cymbal(double radius, double dome_height, double hole_radius, const MeshSize& size);
+
+
+// A generator by name with its parameters, as `shellsound mesh` and scene files give them.
+// Parameters not given keep these defaults (metres); "triangles" or "edge_length" set the size
+// (neither: 20000 triangles), "subdivisions" / "frequency" the icosphere.
+struct ShapeSpec {
+  std::string shape;  // sphere icosphere plate disc can bowl cymbal
+  double radius = 0.1, height = 0.2, a = 0.3, b = 0.3, depth = 0.05, rim_radius = 0.1, dome_height = 0.02,
+         hole_radius = 0.006;
+  int subdivisions = 4, frequency = 0;
+  MeshSize size;
+};
+const std::vector<std::string>& shape_names();
+// The parameter names `shape` takes (including the size keys); empty for an unknown shape.
+std::vector<std::string> shape_parameter_names(const std::string& shape);
+// Sets a named parameter; throws InputError for a name the shape does not take or a bad value.
+void set_shape_parameter(ShapeSpec& spec, const std::string& name, double value);
+TriMesh make_shape(const ShapeSpec& spec);
 
 }  // namespace shellsound

@@ -189,6 +189,10 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
     if (nev <= 0)
       throw InputError("no elastic mode below --fmax " + std::to_string(opt.fmax_hz) + " Hz",
                        "raise --fmax, or use --modes N");
+    if (opt.max_modes > 0 && nev > opt.max_modes) {
+      spdlog::info("keeping the lowest {} of them (mode cap)", opt.max_modes);
+      nev = opt.max_modes;
+    }
   } else {
     band_lo = std::pow(kTwoPi * opt.band_lo_hz, 2), band_hi = std::pow(kTwoPi * opt.band_hi_hz, 2);
     const int below_lo = opt.band_lo_hz > 0 ? count_eigenvalues_below(K, m, band_lo) : 0;
@@ -328,6 +332,7 @@ EigenSolveResult solve_generalized_modes(const Eigen::SparseMatrix<double>& K, c
     keep.push_back(i);
   }
   if (opt.num_modes > 0 && int(keep.size()) > opt.num_modes) keep.resize(opt.num_modes);
+  if (opt.fmax_hz > 0 && opt.max_modes > 0 && int(keep.size()) > opt.max_modes) keep.resize(opt.max_modes);
   if (int(keep.size()) < nev)
     result.warnings.push_back("only " + std::to_string(keep.size()) + " of " + std::to_string(nev) +
                               " modes converged");

@@ -17,6 +17,7 @@ struct EigenSolveOptions {
   int num_modes = 0;
   double fmax_hz = 0;
   double band_lo_hz = 0, band_hi_hz = 0;
+  int max_modes = 0;             // with fmax_hz: at most this many (the lowest; 0: no cap)
   int expected_rigid_modes = 6;  // a free body
   double tolerance = 1e-10;      // Spectra's relative tolerance on the Ritz values
   int max_iterations = 1000;

@@ -18,6 +18,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/mpi_session.h"
 #include "common/log.h"
 #include "modal/solid_modes.h"
 
@@ -72,6 +73,7 @@ Eigen::SparseMatrix<double> to_eigen(const SparseMatrix<double>& A) {
 }  // namespace
 
 SolidSystem assemble_solid_system(const TetMesh& mesh, const Material& material, int fe_degree) {
+  ensure_mpi();  // deal.II is the MPI build
   if (fe_degree < 1 || fe_degree > 3) throw std::invalid_argument("assemble_solid_system: fe_degree must be 1..3");
   if (mesh.tetrahedra.rows() == 0) throw std::invalid_argument("assemble_solid_system: no tetrahedra");
   const double t0 = wall_seconds();

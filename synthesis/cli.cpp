@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "common/atomic_file.h"
@@ -47,21 +48,16 @@ int algorithm_code(const std::string& name) {
 }
 
 TriMesh generate_mesh(const MeshArgs& a) {
-  MeshSize size;
-  size.edge_length = a.edge_length;
-  size.triangles = a.triangles;
-  size.algorithm = algorithm_code(a.algorithm);
-  size.junction_refinement = a.junction_refinement;
-  if (a.shape != "icosphere" && size.edge_length <= 0 && size.triangles <= 0) size.triangles = 20000;
-  if (a.shape == "icosphere")
-    return a.frequency > 0 ? make_geodesic_sphere(a.radius, a.frequency) : make_icosphere(a.radius, a.subdivisions);
-  if (a.shape == "sphere") return make_sphere(a.radius, size);
-  if (a.shape == "plate") return make_plate(a.a, a.b, size);
-  if (a.shape == "disc") return make_disc(a.radius, size);
-  if (a.shape == "can") return make_can(a.radius, a.height, size);
-  if (a.shape == "bowl") return make_bowl(a.rim_radius, a.depth, size);
-  if (a.shape == "cymbal") return make_cymbal(a.radius, a.dome_height, a.hole_radius, size);
-  throw InputError("unknown shape '" + a.shape + "'", "use sphere, icosphere, plate, disc, can, bowl or cymbal");
+  ShapeSpec spec;
+  spec.shape = a.shape;
+  spec.radius = a.radius, spec.height = a.height, spec.a = a.a, spec.b = a.b, spec.depth = a.depth;
+  spec.rim_radius = a.rim_radius, spec.dome_height = a.dome_height, spec.hole_radius = a.hole_radius;
+  spec.subdivisions = a.subdivisions, spec.frequency = a.frequency;
+  spec.size.edge_length = a.edge_length;
+  spec.size.triangles = a.triangles;
+  spec.size.algorithm = algorithm_code(a.algorithm);
+  spec.size.junction_refinement = a.junction_refinement;
+  return make_shape(spec);
 }
 
 void add_mesh_command(CLI::App& app, MeshArgs& a) {
@@ -270,6 +266,7 @@ void add_modes_command(CLI::App& app, ModesArgs& a) {
 struct DemoArgs {
   std::string out_dir = "out/demo";
   int triangles = 20000;
+  bool scene_only_strike = false;
   ModesArgs modes;
 };
 
@@ -278,6 +275,7 @@ void add_demo_command(CLI::App& app, DemoArgs& d) {
                                          "top, wall 0.5 mm, ~20k triangles): mesh, modes, frequency table, a struck sound (WAV)");
   cmd->add_option("-o,--output", d.out_dir, "output directory")->capture_default_str();
   cmd->add_option("--triangles", d.triangles, "target triangle count")->capture_default_str();
+  cmd->add_flag("--strike-only", d.scene_only_strike, "stop after the single strike (skip the default scene)");
   d.modes.thickness = 5e-4;
   add_modes_options(cmd, d.modes);
   cmd->final_callback([&d]() {
@@ -295,13 +293,30 @@ void add_demo_command(CLI::App& app, DemoArgs& d) {
     std::printf("default object: steel can, radius 0.08 m, height 0.2 m, open top, wall %.2g m, %d triangles\n",
                 d.modes.thickness, mesh.num_triangles());
     print_frequency_table(model, stdout);
-    // The sound: one strike on the rim, linear modal synthesis with the monopole model (the FFAT
-    // maps of `shellsound transfer` replace it when given in the scene).
+    // The sound of the v1 strike scene: one strike on the rim, linear, monopole model.
     const std::string scene_path = d.out_dir + "/can.scene.json", wav_path = d.out_dir + "/can.wav";
     write_strike_scene(model, "can.modes.h5", scene_path);
-    const SynthReport sound = run_synth(scene_path, wav_path);
+    const SynthOutput strike = run_synth(scene_path, wav_path, SynthOptions{"", PlannerSettings{}, false, false});
     std::printf("wrote %s, %s, %s and %s in %.1f s\n%s", mesh_path.c_str(), d.modes.output.c_str(), scene_path.c_str(),
-                wav_path.c_str(), wall_seconds() - t0, describe(sound).c_str());
+                wav_path.c_str(), wall_seconds() - t0, describe(strike.variants.at(0).result).c_str());
+    if (d.scene_only_strike) return;
+    // The main job: the built-in default scene (the can struck softly, then hard; a dropped bowl),
+    // planned, computed through the cache in out/demo/cache, and rendered with its report.
+    const double t1 = wall_seconds();
+    const std::string default_scene = d.out_dir + "/default.scene.json", default_wav = d.out_dir + "/default.wav";
+    write_atomically(default_scene, [&](const std::string& tmp) {
+      std::ofstream f(tmp);
+      f << default_scene_json();
+      if (!f) throw InputError(default_scene + ": cannot write", "choose a writable output directory");
+    });
+    SynthOptions so;
+    so.cache_directory = d.out_dir + "/cache";
+    std::printf("\ndefault scene %s, plan:\n%s", default_scene.c_str(), plan_scene(default_scene, so).describe().c_str());
+    std::fflush(stdout);
+    const SynthOutput out = run_synth(default_scene, default_wav, so);
+    std::printf("%s", describe(out.variants.at(0).result).c_str());
+    for (const auto& f : out.files) std::printf("wrote %s\n", f.c_str());
+    std::printf("default scene in %.1f s (main job %.1f s)\n", wall_seconds() - t1, wall_seconds() - t0);
   });
 }
 

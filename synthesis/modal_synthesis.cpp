@@ -249,4 +249,34 @@ std::vector<double> synthesize_linear_reference(const ModalOscillators& osc, con
   return out;
 }
 
+std::vector<double> synthesize_linear_varying(const ModalOscillators& osc, const std::vector<ModalImpulse>& impulses,
+                                              const Eigen::MatrixXcd& transfer, int block, int num_samples) {
+  if (block < 1 || transfer.rows() != osc.lambda.size() || transfer.cols() < (num_samples + block - 1) / block + 1)
+    throw std::invalid_argument("synthesize_linear_varying: transfer must be [modes, blocks + 1]");
+  check_inputs(osc, impulses, transfer.col(0), num_samples);
+  const double fs = osc.sample_rate;
+  std::vector<double> out(size_t(num_samples), 0.0);
+  const FlushDenormals ftz;
+  std::vector<ModalImpulse> sorted = impulses;
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
+  for (int i : ringing_modes(osc)) {
+    const double wd = damped_omega(osc.lambda[i], osc.damping[i]);
+    const std::complex<double> mu(-0.5 * osc.damping[i], -wd), step = std::exp(mu / fs);
+    std::complex<double> z = 0;  // q̂_i at the current sample
+    size_t next = 0;
+    for (int n = 0; n < num_samples; ++n) {
+      z *= step;
+      const double t = double(n) / fs;
+      // Impulses at or before this sample enter in closed form: (i J_i / ω_d) e^{μ (t_n − t0)}.
+      for (; next < sorted.size() && first_sample_at_or_after(sorted[next].time, fs) <= n; ++next)
+        z += std::complex<double>(0, sorted[next].modal[i] / wd) * std::exp(mu * (t - sorted[next].time));
+      const int b = n / block;
+      const double f = double(n - b * block) / block;
+      const std::complex<double> c = (1 - f) * transfer(i, b) + f * transfer(i, b + 1);
+      out[size_t(n)] += (c * z).real();
+    }
+  }
+  return out;
+}
+
 }  // namespace shellsound

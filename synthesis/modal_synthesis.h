@@ -57,4 +57,11 @@ std::vector<double> synthesize_linear(const ModalOscillators& osc, const std::ve
 std::vector<double> synthesize_linear_reference(const ModalOscillators& osc, const std::vector<ModalImpulse>& impulses,
                                                 const Eigen::VectorXcd& transfer, int num_samples);
 
+// The same sum with a transfer that changes over time (a moving object: the listener's direction
+// in the body frame follows it): transfer.col(b) holds c_i at the start of block b (block samples
+// long), linearly interpolated within it; [modes, ceil(num_samples / block) + 1]. Each mode is its
+// exact one-pole complex recursion q̂_{n+1} = e^{μh} q̂_n, so only the transfer is interpolated.
+std::vector<double> synthesize_linear_varying(const ModalOscillators& osc, const std::vector<ModalImpulse>& impulses,
+                                              const Eigen::MatrixXcd& transfer, int block, int num_samples);
+
 }  // namespace shellsound

@@ -20,7 +20,10 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
   const int r = int(osc.lambda.size());
   const double steps_per_second = osc.sample_rate * substeps, tau = 1.0 / steps_per_second;
   Eigen::ArrayXd a(r), b(r), cf(r), cos_t(r), sin_t(r), eps(r), omega2(r);
-  Eigen::VectorXcd heard = transfer;
+  // Column 0: `transfer`; then the extra listeners'.
+  Eigen::MatrixXcd heard(r, 1 + opt.extra_transfers.size());
+  heard.col(0) = transfer;
+  for (size_t c = 0; c < opt.extra_transfers.size(); ++c) heard.col(Eigen::Index(c + 1)) = opt.extra_transfers[c];
   std::vector<int> statics;
   for (int i = 0; i < r; ++i)
     if (i < int(opt.quasi_static.size()) && opt.quasi_static[size_t(i)]) statics.push_back(i);
@@ -34,7 +37,7 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
     sin_t[i] = std::sin(th);
     eps[i] = e;
     omega2[i] = osc.lambda[i];
-    if (wd >= kPi * osc.sample_rate) heard[i] = 0;  // above the output Nyquist: integrated, not heard
+    if (wd >= kPi * osc.sample_rate) heard.row(i).setZero();  // above the output Nyquist: integrated, not heard
   }
   // The analytic amplitude's imaginary part from two consecutive states.
   auto quadrature = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& q_prev) -> Eigen::ArrayXd {
@@ -48,6 +51,7 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
 
   Eigen::VectorXd q = Eigen::VectorXd::Zero(r), q_prev = q, q_next(r), force(r);
   res.samples.assign(num_samples, 0.0);
+  res.extra_samples.assign(opt.extra_transfers.size(), std::vector<double>(size_t(num_samples), 0.0));
   res.energy.clear();
   res.peak_mode_energy = Eigen::VectorXd::Zero(r);
   res.input_energy = 0;
@@ -87,9 +91,11 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
       res.max_remainder_energy = std::max(res.max_remainder_energy, V);
       if (opt.record_energy) res.energy.push_back(E);
       if (!std::isfinite(E) || E > (1 + opt.energy_tolerance) * res.input_energy + 1e-300) return false;
-      double p = 0;
-      for (int i = 0; i < r; ++i) p += heard[i].real() * q[i] - heard[i].imag() * y[i];  // Re{c (q + i y)}
-      res.samples[size_t(n)] = p;
+      for (Eigen::Index c = 0; c < heard.cols(); ++c) {
+        double p = 0;
+        for (int i = 0; i < r; ++i) p += heard(i, c).real() * q[i] - heard(i, c).imag() * y[i];  // Re{c (q + i y)}
+        (c == 0 ? res.samples : res.extra_samples[size_t(c - 1)])[size_t(n)] = p;
+      }
     }
     q_prev.swap(q);
     q.swap(q_next);
@@ -105,6 +111,8 @@ NonlinearSynthesisResult synthesize_nonlinear(const ModalOscillators& osc, const
                                               const NonlinearSynthesisOptions& options) {
   const int r = int(osc.lambda.size());
   if (osc.damping.size() != r || transfer.size() != r) throw std::invalid_argument("synthesize_nonlinear: sizes differ");
+  for (const auto& c : options.extra_transfers)
+    if (c.size() != r) throw std::invalid_argument("synthesize_nonlinear: an extra transfer's size differs");
   for (int i = 0; i < r; ++i)
     if (!(i < int(options.quasi_static.size()) && options.quasi_static[size_t(i)]) &&
         (!(osc.lambda[i] > 0) || !(osc.damping[i] >= 0) || 0.25 * osc.damping[i] * osc.damping[i] >= osc.lambda[i]))

@@ -35,10 +35,14 @@ struct NonlinearSynthesisOptions {
   // would get their slow, forced response wrong (the scheme's static gain is (2/3)(cos θ − cos 2θ)
   // / (2 − 2cos θ), not 1, once θ = ωτ is not small). They are silent and take no impulse.
   std::vector<bool> quasi_static;
+  // More listeners: the same motion heard through these transfers as well (one channel each,
+  // in NonlinearSynthesisResult::extra_samples), so the integration runs once for all of them.
+  std::vector<Eigen::VectorXcd> extra_transfers;
 };
 
 struct NonlinearSynthesisResult {
   std::vector<double> samples;    // Σ_i Re{c_i q̂_i} at the output rate
+  std::vector<std::vector<double>> extra_samples;  // through options.extra_transfers
   std::vector<double> energy;     // E per output sample (record_energy)
   Eigen::VectorXd peak_mode_energy;  // max over time of ½ ω_i² |q̂_i|², per mode
   double input_energy = 0, max_energy = 0;

@@ -1,151 +1,171 @@
 #include "synthesis/synth.h"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
+#include <filesystem>
+#include <fstream>
 
-#include "acoustics/ffat_map.h"
-#include "acoustics/source_hash.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
-#include "modal/modal_model.h"
 #include "synthesis/audio_file.h"
-#include "synthesis/cubature.h"
-#include "synthesis/listener_transfer.h"
-#include "synthesis/modal_synthesis.h"
-#include "synthesis/nonlinear_synthesis.h"
-#include "synthesis/object_dynamics.h"
+#include "synthesis/report_page.h"
+#include "synthesis/spectrogram.h"
 
 namespace shellsound {
 namespace {
 
-// Everything one object needs, loaded and cross-checked before any sound is computed.
-struct LoadedObject {
-  const SceneObject* spec = nullptr;
-  ModalModel model;
-  std::unique_ptr<acoustics::FfatMaps> maps;
-  std::unique_ptr<CubatureRule> cubature;
-  ObjectDynamics dynamics;  // oscillators, transfer, impulses (and the nonlinear remainder)
-};
+using json = nlohmann::json;
 
-LoadedObject load_object(const Scene& scene, size_t index) {
-  LoadedObject o;
-  o.spec = &scene.objects[index];
-  const SceneObject& spec = *o.spec;
-  const std::string where = scene.path + ": /objects/" + std::to_string(index);
-  o.model = read_modal_model(spec.modes);
-  // Derived files must belong to this model (their hash is over all its modes), checked before
-  // any truncation.
-  const std::string hash = source_modes_sha256(o.model);
-  if (!spec.ffat.empty()) {
-    o.maps = std::make_unique<acoustics::FfatMaps>(acoustics::read_ffat_file(spec.ffat));
-    acoustics::require_ffat_source(*o.maps, hash, spec.ffat);
-    if (int(o.maps->modes.size()) != o.model.num_modes())
-      throw InputError(spec.ffat + ": " + std::to_string(o.maps->modes.size()) + " maps for " +
-                           std::to_string(o.model.num_modes()) + " modes",
-                       "rerun shellsound transfer on " + spec.modes);
+std::string stem_of(const std::string& wav) {
+  std::string stem = wav;
+  if (stem.size() > 4 && stem.substr(stem.size() - 4) == ".wav") stem.resize(stem.size() - 4);
+  return stem;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw InputError(path + ": cannot write", "choose a writable directory, or free space");
+  });
+}
+
+json plan_json(const Plan& p) {
+  json steps = json::array();
+  for (const auto& s : p.steps)
+    steps.push_back({{"object", s.object}, {"stage", s.stage}, {"action", s.action}, {"detail", s.detail},
+                     {"reason", s.reason}, {"estimated_seconds", s.estimated_seconds}});
+  return {{"steps", steps}, {"estimated_seconds", p.estimated_seconds()}, {"warnings", p.warnings}};
+}
+
+json result_json(const SceneResult& r) {
+  json cache = json::array();
+  for (const auto& e : r.cache)
+    cache.push_back({{"object", e.object}, {"stage", e.stage}, {"key", e.key}, {"path", e.path},
+                     {"hit", e.hit}, {"seconds", e.seconds}, {"note", e.note}});
+  json stages = json::array();
+  for (const auto& [name, t] : r.stage_seconds) stages.push_back({{"stage", name}, {"seconds", t}});
+  json objects = json::array();
+  for (const auto& o : r.objects)
+    objects.push_back({{"name", o.name}, {"kind", o.kind}, {"transfer", o.transfer}, {"transfer_reason", o.transfer_reason},
+                       {"nonlinear", o.nonlinear}, {"nonlinear_reason", o.nonlinear_reason},
+                       {"peak_deflection_over_thickness", o.peak_deflection_over_thickness},
+                       {"modes", o.modes}, {"modes_mapped", o.modes_mapped}, {"modes_silent", o.modes_silent},
+                       {"derivative_coordinates", o.derivative_coordinates}, {"substeps", o.substeps},
+                       {"impacts", o.impacts}, {"contacts", o.contacts}, {"band_top_hz", o.band_top_hz},
+                       {"synthesis_seconds", o.synthesis_seconds}});
+  int hits = 0;
+  for (const auto& e : r.cache) hits += e.hit;
+  return {{"plan", plan_json(r.plan)}, {"cache", cache}, {"cache_hits", hits},
+          {"cache_misses", int(r.cache.size()) - hits}, {"stages", stages}, {"objects", objects},
+          {"sample_rate", r.sample_rate}, {"channels", r.channels.size()}, {"audio_seconds", r.audio_seconds},
+          {"peak_pascal", r.peak_pascal}, {"seconds", r.seconds}, {"warnings", r.warnings}};
+}
+
+std::string result_markdown(const std::string& title, const SceneResult& r) {
+  std::string md = "## " + title + "\n\n### Plan\n\n| object | stage | action | detail | reason | estimate (s) |\n|---|---|---|---|---|---|\n";
+  char line[2000];
+  for (const auto& s : r.plan.steps) {
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %s | %s | %.0f |\n", s.object.c_str(), s.stage.c_str(), s.action.c_str(),
+                  s.detail.c_str(), s.reason.c_str(), s.estimated_seconds);
+    md += line;
   }
-  int r = spec.max_modes > 0 ? std::min(spec.max_modes, o.model.num_modes()) : o.model.num_modes();
-  if (spec.nonlinear) {
-    o.cubature = std::make_unique<CubatureRule>(read_cubature(spec.cubature, o.model));
-    int trained = 0;
-    for (int j : o.cubature->mode_index) trained += j >= 0;
-    if (spec.max_modes > 0 && trained != r)
-      throw InputError(where + "/max_modes: " + std::to_string(r) + " modes, but " + spec.cubature + " was trained for " +
-                           std::to_string(trained),
-                       "leave max_modes out, or train the cubature with --modes " + std::to_string(r));
-    r = trained;
+  md += "\n### Cache\n\n| object | stage | hit | seconds | file |\n|---|---|---|---|---|\n";
+  for (const auto& e : r.cache) {
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %.2f | %s%s |\n", e.object.c_str(), e.stage.c_str(), e.hit ? "hit" : "miss",
+                  e.seconds, e.path.c_str(), e.note.empty() ? "" : (" (" + e.note + ")").c_str());
+    md += line;
   }
-  truncate_modes(o.model, r);
-  if (o.maps) {
-    o.maps->modes.resize(size_t(r));
-    o.maps->radiation_damping.resize(size_t(r));
+  md += "\n### Time per stage\n\n| stage | seconds |\n|---|---|\n";
+  for (const auto& [name, t] : r.stage_seconds) {
+    std::snprintf(line, sizeof line, "| %s | %.2f |\n", name.c_str(), t);
+    md += line;
   }
-  ObjectDynamicsOptions opt;
-  opt.transfer = parse_transfer_model(spec.transfer);
-  opt.sum = parse_listener_sum(scene.sum);
-  opt.radiation_damping = spec.radiation_damping && o.maps;
-  opt.cubature = o.cubature.get();
-  std::vector<SceneImpact> impacts;
-  for (size_t j = 0; j < scene.impacts.size(); ++j) {
-    const SceneImpact& imp = scene.impacts[j];
-    if (imp.object != spec.name) continue;
-    if (imp.vertex >= o.model.mesh.num_vertices())
-      throw InputError(scene.path + ": /impacts/" + std::to_string(j) + "/vertex: vertex " + std::to_string(imp.vertex) +
-                           " is out of range (" + spec.modes + " has " + std::to_string(o.model.mesh.num_vertices()) +
-                           " vertices)",
-                       "give a 0-based vertex index below " + std::to_string(o.model.mesh.num_vertices()));
-    impacts.push_back(imp);
+  md += "\n### Objects\n\n" + describe(r);
+  if (!r.warnings.empty()) {
+    md += "\n### Warnings\n\n";
+    for (const auto& w : r.warnings) md += "- " + w + "\n";
   }
-  o.dynamics = build_object_dynamics(o.model, o.maps.get(), scene.listener, double(scene.sample_rate), impacts, opt);
-  return o;
+  return md;
 }
 
 }  // namespace
 
-std::vector<double> render_scene(const Scene& scene, SynthReport* report) {
-  const double t_start = wall_seconds();
-  std::vector<LoadedObject> objects;
-  for (size_t i = 0; i < scene.objects.size(); ++i) objects.push_back(load_object(scene, i));
-
-  const int n = scene.num_samples();
-  std::vector<double> out(size_t(n), 0.0);
-  SynthReport rep;
-  for (auto& o : objects) {
-    const double t0 = wall_seconds();
-    ObjectSynthReport orep;
-    orep.name = o.spec->name;
-    orep.transfer = o.spec->transfer;
-    orep.nonlinear = o.spec->nonlinear;
-    RenderStats st;
-    std::vector<double> p = render_object(o.dynamics, n, &st);
-    orep.modes = st.modes;
-    orep.modes_silent = st.modes_silent;
-    orep.derivative_coordinates = st.derivative_coordinates;
-    orep.substeps = st.substeps;
-    orep.input_energy = st.input_energy;
-    orep.max_energy = st.max_energy;
-    for (int s = 0; s < n; ++s) out[size_t(s)] += scene.gain * p[size_t(s)];
-    orep.seconds = wall_seconds() - t0;
-    rep.objects.push_back(orep);
-  }
-  for (double x : out) rep.peak_pascal = std::max(rep.peak_pascal, std::abs(x));
-  rep.seconds = wall_seconds() - t_start;
-  rep.audio_seconds = scene.duration;
-  if (report) *report = rep;
+std::vector<double> render_scene(const Scene& scene, SceneResult* result, const PipelineOptions& options) {
+  SceneResult r = run_scene(scene, options);
+  std::vector<double> out = r.channels.at(0);
+  if (result) *result = std::move(r);
   return out;
 }
 
-SynthReport run_synth(const std::string& scene_path, const std::string& out_wav) {
+Plan plan_scene(const std::string& scene_path, const SynthOptions& options) {
   const Scene scene = read_scene(scene_path);
-  SynthReport rep;
-  const std::vector<double> samples = render_scene(scene, &rep);
-  write_wav(out_wav, samples, scene.sample_rate);
-  return rep;
+  PipelineOptions po;
+  po.cache_directory = options.cache_directory;
+  po.settings = options.settings;
+  po.plan_only = true;
+  return run_scene(scene, po).plan;
 }
 
-std::vector<std::pair<std::string, SynthReport>> run_synth_compare(const std::string& scene_path,
-                                                                   const std::string& out_wav) {
+SynthOutput run_synth(const std::string& scene_path, const std::string& out_wav, const SynthOptions& options) {
   const Scene scene = read_scene(scene_path);
-  std::string stem = out_wav;
-  if (stem.size() > 4 && stem.substr(stem.size() - 4) == ".wav") stem.resize(stem.size() - 4);
-  Scene linear = scene, monopole = scene;
-  for (auto& o : linear.objects) o.nonlinear = false;
-  for (auto& o : monopole.objects) o.nonlinear = false, o.transfer = "monopole", o.ffat.clear();
-  const std::vector<std::pair<std::string, const Scene*>> variants = {
-      {out_wav, &scene}, {stem + "_linear.wav", &linear}, {stem + "_linear_monopole.wav", &monopole}};
-  // Render all three before writing any, so that a failure leaves no output.
-  std::vector<std::pair<std::string, SynthReport>> reports;
-  std::vector<std::vector<double>> sounds;
-  for (const auto& [path, sc] : variants) {
-    SynthReport rep;
-    sounds.push_back(render_scene(*sc, &rep));
-    reports.emplace_back(path, rep);
+  require_writable_output(out_wav);
+  const std::string stem = stem_of(out_wav);
+  SynthOutput out;
+  std::vector<std::pair<std::string, PipelineOptions>> runs;
+  PipelineOptions base;
+  base.cache_directory = options.cache_directory;
+  base.settings = options.settings;
+  runs.emplace_back("scene", base);
+  if (options.compare) {
+    PipelineOptions lin = base, mono = base;
+    lin.force_linear = true;
+    mono.force_linear = mono.force_monopole = true;
+    runs.emplace_back("linear", lin);
+    runs.emplace_back("linear_monopole", mono);
   }
-  for (size_t i = 0; i < variants.size(); ++i) write_wav(variants[i].first, sounds[i], scene.sample_rate);
-  return reports;
+  // Render every variant before writing anything, so that a failure leaves no output.
+  for (const auto& [name, po] : runs) {
+    SynthVariant v;
+    v.name = name;
+    v.wav = name == "scene" ? out_wav : stem + "_" + name + ".wav";
+    v.result = run_scene(scene, po);
+    out.variants.push_back(std::move(v));
+  }
+  for (const auto& v : out.variants) {
+    write_wav(v.wav, v.result.channels, scene.sample_rate);
+    out.files.push_back(v.wav);
+  }
+  if (!options.extras) return out;
+  std::vector<ReportEntry> entries;
+  json report = {{"scene", scene_path}, {"gain", scene.gain}, {"variants", json::array()}};
+  std::string md = "# shellsound synth " + scene_path + "\n\n";
+  if (scene.gain != 1.0) md += "Output gain: " + std::to_string(scene.gain) + " (samples are pascals × gain).\n\n";
+  for (const auto& v : out.variants) {
+    const std::string png = stem_of(v.wav) + ".png";
+    double fmax = 0.5 * scene.sample_rate;
+    for (const auto& o : v.result.objects) fmax = std::min(fmax, std::max(2000.0, 1.25 * o.band_top_hz));
+    write_spectrogram_png(compute_spectrogram(v.result.channels.at(0), scene.sample_rate), png, fmax);
+    out.files.push_back(png);
+    json j = result_json(v.result);
+    j["name"] = v.name, j["wav"] = v.wav, j["spectrogram"] = png;
+    report["variants"].push_back(j);
+    md += result_markdown(v.name + " (" + std::filesystem::path(v.wav).filename().string() + ")", v.result) + "\n";
+    char caption[300];
+    std::snprintf(caption, sizeof caption, "%s: %.3g s, %zu channel(s), peak %.4g Pa%s", v.name.c_str(), v.result.audio_seconds,
+                  v.result.channels.size(), v.result.peak_pascal, v.result.channels.size() > 1 ? " (spectrogram: channel 1)" : "");
+    entries.push_back({v.name, v.wav, png, caption});
+  }
+  write_text(stem + ".report.json", report.dump(2) + "\n");
+  write_text(stem + ".report.md", md);
+  write_report_page(stem + ".html", "shellsound: " + std::filesystem::path(scene_path).filename().string(), entries, md);
+  for (const char* ext : {".report.json", ".report.md", ".html"}) out.files.push_back(stem + ext);
+  return out;
 }
 
 void write_strike_scene(const ModalModel& model, const std::string& modes_file, const std::string& scene_path,
@@ -174,23 +194,63 @@ void write_strike_scene(const ModalModel& model, const std::string& modes_file, 
   });
 }
 
-std::string describe(const SynthReport& r) {
+std::string default_scene_json() {
+  // DESIGN.md's can (steel, r 0.08 m, h 0.2 m, 0.5 mm wall) struck softly then hard by a 10 mm
+  // steel ball on the rim, and a ceramic bowl dropped beside it onto a hard floor; two listeners
+  // (stereo) half a metre in front.
+  return R"({
+  "schema_version": 2,
+  "sample_rate": 44100,
+  "duration": 4.0,
+  "objects": [
+    {"name": "can", "mesh": {"generator": "can", "radius": 0.08, "height": 0.2, "triangles": 20000},
+     "kind": "shell", "material": "steel", "thickness": 5e-4,
+     "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 8000]}},
+    {"name": "bowl", "mesh": {"generator": "bowl", "rim_radius": 0.07, "depth": 0.05, "triangles": 4000},
+     "kind": "shell", "material": "ceramic", "thickness": 3e-3, "pose": {"position": [0.35, 0, 0]},
+     "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 8000]}}
+  ],
+  "impacts": [
+    {"object": "can", "time": 0.1, "position": [0.08, 0.0, 0.2], "direction": [-1, 0, 0], "speed": 0.3},
+    {"object": "can", "time": 1.2, "position": [0.08, 0.0, 0.2], "direction": [-1, 0, 0], "speed": 6.0}
+  ],
+  "drops": [
+    {"object": "bowl", "time": 2.4, "height": 0.12, "rotation": {"axis": [1, 0, 0], "angle_deg": 20},
+     "angular_velocity": [0, 2, 0]}
+  ],
+  "listeners": [{"position": [0.1, -0.6, 0.25]}, {"position": [0.3, -0.6, 0.25]}]
+}
+)";
+}
+
+std::string describe(const SceneResult& r) {
   std::string s;
-  char line[300];
+  char line[600];
   for (const auto& o : r.objects) {
-    std::snprintf(line, sizeof line, "  %-12s %s, transfer %s, %d modes (%d silent), %.2f s", o.name.c_str(),
-                  o.nonlinear ? "nonlinear" : "linear", o.transfer.c_str(), o.modes, o.modes_silent, o.seconds);
+    std::snprintf(line, sizeof line, "  %-10s %s, %s, transfer %s, %d modes (%d silent, %d mapped), %d impact(s), peak w/h %.3g, %.2f s\n",
+                  o.name.c_str(), o.kind.c_str(), o.nonlinear ? "nonlinear" : "linear", o.transfer.c_str(), o.modes,
+                  o.modes_silent, o.modes_mapped, o.impacts, o.peak_deflection_over_thickness, o.synthesis_seconds);
     s += line;
+    s += "             nonlinear: " + o.nonlinear_reason + "\n             transfer: " + o.transfer_reason + "\n";
     if (o.nonlinear) {
-      std::snprintf(line, sizeof line, ", %d modal-derivative coordinates, %d sub-step(s)/sample, peak energy %.3g of input %.3g",
-                    o.derivative_coordinates, o.substeps, o.max_energy, o.input_energy);
+      std::snprintf(line, sizeof line, "             %d modal-derivative coordinates, %d sub-step(s)/sample\n",
+                    o.derivative_coordinates, o.substeps);
       s += line;
     }
-    s += "\n";
   }
-  std::snprintf(line, sizeof line, "  %.3g s of audio in %.3g s (%.3g s per audio second), peak %.4g Pa\n", r.audio_seconds,
-                r.seconds, r.seconds / std::max(r.audio_seconds, 1e-12), r.peak_pascal);
+  int hits = 0;
+  for (const auto& e : r.cache) hits += e.hit;
+  std::snprintf(line, sizeof line, "  cache: %d hit(s), %d miss(es)\n", hits, int(r.cache.size()) - hits);
   s += line;
+  for (const auto& e : r.cache) {
+    std::snprintf(line, sizeof line, "    %-10s %-9s %s %.2f s  %s%s\n", e.object.c_str(), e.stage.c_str(), e.hit ? "hit " : "miss",
+                  e.seconds, e.path.c_str(), e.note.empty() ? "" : ("  (" + e.note + ")").c_str());
+    s += line;
+  }
+  std::snprintf(line, sizeof line, "  %.3g s of audio, %zu channel(s), in %.3g s (synthesis %.3g s), peak %.4g Pa\n",
+                r.audio_seconds, r.channels.size(), r.seconds, r.synthesis_seconds, r.peak_pascal);
+  s += line;
+  for (const auto& w : r.warnings) s += "  warning: " + w + "\n";
   return s;
 }
 

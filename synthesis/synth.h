@@ -1,49 +1,57 @@
 #pragma once
-// `shellsound synth scene.json -o out.wav`: reads the scene and the artifacts its objects name,
-// checks them against each other (hashes, vertex indices, sizes) before computing anything, runs
-// linear or reduced nonlinear synthesis per object, sums the objects at the listener and writes a
-// float WAV in pascals (atomically: a failed run leaves no output).
+// `shellsound synth scene.json -o out.wav`: runs the scene pipeline (synthesis/scene_pipeline.h:
+// plan, cached artifacts, synthesis) and writes, atomically and only once everything is rendered,
+//   out.wav            float WAV in pascals (× a recorded gain), one channel per listener
+//   out.png            its spectrogram (FFTW)
+//   out.report.json    plan, cache hits and misses, per-stage time, per-object decisions, warnings
+//   out.report.md      the same for people
+//   out.html           a self-contained page that plays each WAV beside its spectrogram
+// `--compare` adds the three variants Harmonic Shells contrasts: the scene as written (OUT),
+// every object linear with its transfer (OUT_linear.wav), linear with the monopole model
+// (OUT_linear_monopole.wav), each with its spectrogram, all on one page.
 #include <string>
 #include <vector>
 
 #include "modal/modal_model.h"
 #include "synthesis/scene.h"
+#include "synthesis/scene_pipeline.h"
 
 namespace shellsound {
 
-struct ObjectSynthReport {
-  std::string name, transfer;
-  bool nonlinear = false;
-  int modes = 0, modes_silent = 0;  // modes used; of those, modes that cannot ring (above Nyquist, over-damped)
-  int derivative_coordinates = 0;   // nonlinear: modal-derivative coordinates held quasi-statically
-  int substeps = 1;                 // nonlinear: sub-steps per sample the run needed
-  double input_energy = 0, max_energy = 0;
-  double seconds = 0;
+struct SynthOptions {
+  std::string cache_directory;  // "" : default_cache_directory(scene directory)
+  PlannerSettings settings;
+  bool compare = false;
+  bool extras = true;           // spectrogram, report and page beside the WAV
 };
 
-struct SynthReport {
-  std::vector<ObjectSynthReport> objects;
-  double peak_pascal = 0, seconds = 0, audio_seconds = 0;
+struct SynthVariant {
+  std::string name, wav;        // "scene" | "linear" | "linear_monopole"
+  SceneResult result;
 };
 
-// The sound of the scene (pascals × gain, at scene.sample_rate).
-std::vector<double> render_scene(const Scene& scene, SynthReport* report = nullptr);
+struct SynthOutput {
+  std::vector<SynthVariant> variants;
+  std::vector<std::string> files;  // everything written
+};
 
-// Reads the scene, renders it, writes `out_wav`; prints nothing (the CLI prints the report).
-SynthReport run_synth(const std::string& scene_path, const std::string& out_wav);
+// The sound of the scene at its first listener (pascals × gain).
+std::vector<double> render_scene(const Scene& scene, SceneResult* result = nullptr, const PipelineOptions& options = {});
 
-// `--compare`: the three variants Harmonic Shells contrasts, each its own WAV beside out_wav:
-// the scene as written (OUT), every object linear with its transfer (OUT_linear.wav), and every
-// object linear with the monopole model (OUT_linear_monopole.wav).
-std::vector<std::pair<std::string, SynthReport>> run_synth_compare(const std::string& scene_path,
-                                                                   const std::string& out_wav);
+SynthOutput run_synth(const std::string& scene_path, const std::string& out_wav, const SynthOptions& options = {});
 
-std::string describe(const SynthReport& report);
+// Plans the scene without computing any artifact (meshes are generated or read, and cached).
+Plan plan_scene(const std::string& scene_path, const SynthOptions& options = {});
 
-// The demo's scene: one linear, monopole-model object (`modes_file`, relative to the scene), struck
-// once at 0.05 s with 0.01 N·s pointing inwards at the vertex farthest up and out along +x (the
-// can's rim), heard for `duration` s from 0.5 m beside it. Written atomically as JSON.
+std::string describe(const SceneResult& result);
+
+// The demo's scene v1: one linear, monopole-model object (`modes_file`, relative to the scene),
+// struck once at 0.05 s with 0.01 N·s pointing inwards at the vertex farthest up and out along +x
+// (the can's rim), heard for `duration` s from 0.5 m beside it. Written atomically as JSON.
 void write_strike_scene(const ModalModel& model, const std::string& modes_file, const std::string& scene_path,
                         double duration = 2.0);
+
+// The README's main job: DESIGN.md's can struck softly, then hard, and a dropped bowl (scene v2).
+std::string default_scene_json();
 
 }  // namespace shellsound

@@ -1,5 +1,5 @@
-// GoogleTest main for every test executable: MPI is started once, as in shellsound's main,
-// because ZMUMPS (the OpenMPI build) needs it.
+// GoogleTest main for every test executable: MPI as in shellsound's main (started at once under
+// mpirun, else by the first stage that needs it: ZMUMPS, deal.II).
 #include <gtest/gtest.h>
 
 #include "common/mpi_session.h"

@@ -275,14 +275,14 @@ TEST(LinearSynthesis, PulsatingSphereGivesTheExactPressureAtTheListener) {
   imp.vertex = 17;
   imp.impulse = -0.01 * m.mesh.vertices.row(17).normalized().transpose();
   scene.impacts = {imp};
-  scene.listener = Eigen::Vector3d(0.4, 0.25, -0.3);
+  scene.listeners = {Eigen::Vector3d(0.4, 0.25, -0.3)};
   const std::vector<double> y = render_scene(scene);
 
   acoustics::SphereRadiator sphere;
   sphere.radius = a;
   sphere.n = 0;
   sphere.displacement = U0 * std::sqrt(4 * M_PI);  // U0 = U Y_0^0
-  const cplx p = acoustics::exact_pressure(sphere, acoustics::Medium{}, w, scene.listener);
+  const cplx p = acoustics::exact_pressure(sphere, acoustics::Medium{}, w, scene.listeners[0]);
   const double d = 3.0 + maps.radiation_damping[0], wd = std::sqrt(w * w - d * d / 4);
   const double J1 = phi.row(17).dot(imp.impulse.transpose());
   std::vector<double> exact(y.size(), 0.0);

@@ -1,0 +1,55 @@
+#pragma once
+// The planner: from a scene, what must be computed for it, why, and about how long it takes.
+// `shellsound plan scene.json` prints these decisions before anything runs; `shellsound synth`
+// makes the same decisions and computes only what the cache does not already hold.
+//
+// Decisions and their documented thresholds (README, "Scenes and the planner"):
+// - Modes: only up to the top of the object's band, never above Nyquist, at most `mode_cap`
+//   (the lowest ones) unless effects.max_modes says otherwise. Modes above the band are never
+//   computed: the eigen-solve counts the eigenvalues below the band's top by inertia and solves
+//   for those alone.
+// - Transfer maps: for the modes that the scene's impacts excite within `excitation_db` of the
+//   object's most excited mode (impulse energy ½ Σ (J_i S(ω_i))², listener-independent: moving a
+//   listener never asks for new maps). "auto" computes FFAT maps for closed objects whose maps are
+//   estimated under `transfer_budget_s`, and uses the monopole model otherwise (the open-shell
+//   surrogate is not validated yet).
+// - Nonlinearity ("auto"): on when the estimated peak deflection over thickness, w/h, reaches
+//   `nonlinear_threshold`. The estimate is the linear modal response at each struck vertex (each
+//   impact alone; before the modes exist, the infinite plate's drive-point estimate
+//   w = J / (8 √(D ρh))). 0.3 h: a flat plate's fundamental rises about (0.3)² × 5.3 % ≈ 0.5 %
+//   there (README, backbone: +5.29 % at w/h = 1), near the pitch difference listeners notice.
+#include <string>
+#include <vector>
+
+namespace shellsound {
+
+struct PlannerSettings {
+  int mode_cap = 120;                  // modes per object when effects.max_modes does not say
+  double excitation_db = -60;          // transfer maps for modes within this of the most excited
+  double nonlinear_threshold = 0.3;    // peak deflection / thickness that turns "auto" on
+  double transfer_budget_s = 900;      // "auto": FFAT maps only when estimated below this
+  std::string transfer_preset = "draft";
+  // Reduced nonlinear model: the first `nonlinear_modes` modes plus the modal derivatives of the
+  // first `derivative_sources` (README, backbone: without them the reduced shell locks).
+  int nonlinear_modes = 24, derivative_sources = 4;
+  double cubature_tolerance = 0.1;
+  int cubature_max_points = 300, cubature_poses = 120;
+};
+
+struct PlanStep {
+  std::string object;      // "" for scene-wide steps
+  std::string stage;       // mesh, modes, drop, excitation, nonlinear, cubature, transfer, synthesis
+  std::string action;      // "cached", "compute", "skip", "use", "decide"
+  std::string detail;      // what exactly (e.g. "modes below 8000 Hz, at most 60")
+  std::string reason;      // why
+  double estimated_seconds = 0;
+};
+
+struct Plan {
+  std::vector<PlanStep> steps;
+  std::vector<std::string> warnings;
+  double estimated_seconds() const;
+  std::string describe() const;  // the table `shellsound plan` prints
+};
+
+}  // namespace shellsound
