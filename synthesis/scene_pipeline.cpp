@@ -494,11 +494,12 @@ class Pipeline {
     if (!o.closed) {
       o.transfer = "monopole";
       o.transfer_reason = "auto: an open shell's FFAT maps go through the two-sided surrogate, not validated yet "
-                          "(README, \"Acoustic transfer\"); ask for \"transfer\": \"ffat\" to compute them anyway";
+                          "(README, \"Acoustic transfer\"); ask for \"transfer\": \"ffat\" to compute them anyway. "
+                          "The monopole model is Harmonic Shells' comparison model: its level is one arbitrary constant";
     } else if (est > set_.transfer_budget_s) {
       o.transfer = "monopole";
       o.transfer_reason = "auto: maps estimated at " + fmt("%.0f", est) + " s, over the " +
-                          fmt("%.0f", set_.transfer_budget_s) + " s budget";
+                          fmt("%.0f", set_.transfer_budget_s) + " s budget (the monopole model's level is one arbitrary constant)";
     } else {
       o.transfer = "ffat";
       o.transfer_reason = "auto: a closed object, maps estimated at " + fmt("%.0f", est) + " s";
@@ -535,7 +536,15 @@ class Pipeline {
     };
     std::function<void(const std::shared_ptr<ModalModel>&, const std::string&)> store =
         [](const std::shared_ptr<ModalModel>& m, const std::string& p) { write_modal_model(*m, p); };
-    o.model = cache_.get<std::shared_ptr<ModalModel>>(s.name, "modes", o.modes_key, "modes.h5", load, compute, store);
+    try {
+      o.model = cache_.get<std::shared_ptr<ModalModel>>(s.name, "modes", o.modes_key, "modes.h5", load, compute, store);
+    } catch (const InputError& e) {
+      if (std::string(e.problem()).find("no elastic mode below") != std::string::npos)
+        fail(o.where, "object '" + s.name + "' has no elastic mode below " + fmt("%.0f", o.band_top) +
+                          " Hz (its lowest rings above the band and Nyquist)",
+             "raise effects.band's top or the sample rate, or check the object's size, units and material");
+      fail(o.where, "object '" + s.name + "': " + e.problem(), e.fix());
+    }
     if (o.model->num_modes() >= o.mode_cap)
       result_.warnings.push_back(s.name + ": the mode cap (" + std::to_string(o.mode_cap) + ") ends the modes at " +
                                  fmt("%.0f", o.model->frequency_hz(o.model->num_modes() - 1)) + " Hz, below the band's top " +

@@ -205,7 +205,7 @@ std::string default_scene_json() {
   "objects": [
     {"name": "can", "mesh": {"generator": "can", "radius": 0.08, "height": 0.2, "triangles": 20000},
      "kind": "shell", "material": "steel", "thickness": 5e-4,
-     "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 8000]}},
+     "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 8000], "max_modes": 240}},
     {"name": "bowl", "mesh": {"generator": "bowl", "rim_radius": 0.07, "depth": 0.05, "triangles": 4000},
      "kind": "shell", "material": "ceramic", "thickness": 3e-3, "pose": {"position": [0.35, 0, 0]},
      "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 8000]}}

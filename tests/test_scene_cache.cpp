@@ -149,3 +149,33 @@ TEST(SceneDrop, ADroppedBowlSoundsOnlyAfterItLands) {
   EXPECT_FALSE(identical(r.channels[0], r.channels[1]));
   fs::remove_all(dir);
 }
+
+// A measured T60 replaces a mode's damping: one mode, struck once, decays 60 dB in T60.
+TEST(SceneDamping, AT60OverrideSetsTheModesDecay) {
+  const fs::path dir = fresh_dir("scene_t60");
+  const double t60 = 0.4;
+  char text[1200];
+  std::snprintf(text, sizeof text, R"({"duration": 0.6, "objects": [{"name": "plate",
+      "mesh": {"generator": "plate", "a": 0.12, "b": 0.09, "triangles": 800},
+      "material": "steel", "thickness": 1e-3, "damping": [{"mode": 0, "t60": %g}],
+      "effects": {"nonlinear": "off", "transfer": "monopole", "max_modes": 1}}],
+    "impacts": [{"object": "plate", "time": 0.0, "position": [0.0, 0.0, 0], "impulse": 0.001, "direction": [0, 0, -1],
+                 "contact_duration": 0}],
+    "listeners": [{"position": [0.06, 0.045, 0.5]}]})",
+                t60);
+  PipelineOptions opt;
+  opt.cache_directory = (dir / "cache").string();
+  const SceneResult r = run_scene(scene_in(dir, text), opt);
+  ASSERT_EQ(r.objects.at(0).modes, 1);
+  // Envelope: the peak |p| in two windows 0.2 s apart falls by 60 dB × 0.2 / T60.
+  const std::vector<double>& p = r.channels[0];
+  auto peak = [&](double t0) {
+    double m = 0;
+    for (int n = int(t0 * r.sample_rate); n < int((t0 + 0.02) * r.sample_rate); ++n) m = std::max(m, std::abs(p[size_t(n)]));
+    return m;
+  };
+  const double drop_db = 20 * std::log10(peak(0.1) / peak(0.3));
+  std::printf("T60 %.2f s: %.2f dB over 0.2 s (expected %.2f dB)\n", t60, drop_db, 60 * 0.2 / t60);
+  EXPECT_NEAR(drop_db, 60 * 0.2 / t60, 0.3);
+  fs::remove_all(dir);
+}
