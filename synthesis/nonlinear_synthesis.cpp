@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,7 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
   Eigen::ArrayXd a(r), b(r), cf(r), cos_t(r), sin_t(r), eps(r), omega2(r);
   // Column 0: `transfer`; then the extra listeners'.
   Eigen::MatrixXcd heard(r, 1 + opt.extra_transfers.size());
+  Eigen::VectorXd audible = Eigen::VectorXd::Ones(r);  // 0 above the output Nyquist
   heard.col(0) = transfer;
   for (size_t c = 0; c < opt.extra_transfers.size(); ++c) heard.col(Eigen::Index(c + 1)) = opt.extra_transfers[c];
   std::vector<int> statics;
@@ -37,7 +39,7 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
     sin_t[i] = std::sin(th);
     eps[i] = e;
     omega2[i] = osc.lambda[i];
-    if (wd >= kPi * osc.sample_rate) heard.row(i).setZero();  // above the output Nyquist: integrated, not heard
+    if (wd >= kPi * osc.sample_rate) heard.row(i).setZero(), audible[i] = 0;  // above the output Nyquist: integrated, not heard
   }
   // The analytic amplitude's imaginary part from two consecutive states.
   auto quadrature = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& q_prev) -> Eigen::ArrayXd {
@@ -91,6 +93,13 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
       res.max_remainder_energy = std::max(res.max_remainder_energy, V);
       if (opt.record_energy) res.energy.push_back(E);
       if (!std::isfinite(E) || E > (1 + opt.energy_tolerance) * res.input_energy + 1e-300) return false;
+      if (!opt.varying_transfers.empty()) {
+        const int block = opt.transfer_block, b = int(n / block);
+        const double f = double(n - (long long)b * block) / block;
+        for (size_t c = 0; c < opt.varying_transfers.size(); ++c)
+          heard.col(Eigen::Index(c)) = ((1 - f) * opt.varying_transfers[c].col(b) + f * opt.varying_transfers[c].col(b + 1))
+                                           .cwiseProduct(audible.cast<std::complex<double>>());
+      }
       for (Eigen::Index c = 0; c < heard.cols(); ++c) {
         double p = 0;
         for (int i = 0; i < r; ++i) p += heard(i, c).real() * q[i] - heard(i, c).imag() * y[i];  // Re{c (q + i y)}
@@ -113,6 +122,14 @@ NonlinearSynthesisResult synthesize_nonlinear(const ModalOscillators& osc, const
   if (osc.damping.size() != r || transfer.size() != r) throw std::invalid_argument("synthesize_nonlinear: sizes differ");
   for (const auto& c : options.extra_transfers)
     if (c.size() != r) throw std::invalid_argument("synthesize_nonlinear: an extra transfer's size differs");
+  if (!options.varying_transfers.empty()) {
+    const int block = options.transfer_block;
+    if (block < 1 || options.varying_transfers.size() != 1 + options.extra_transfers.size())
+      throw std::invalid_argument("synthesize_nonlinear: one varying transfer per channel, with a block size");
+    for (const auto& m : options.varying_transfers)
+      if (m.rows() != r || m.cols() < (num_samples + block - 1) / block + 1)
+        throw std::invalid_argument("synthesize_nonlinear: a varying transfer must be [r, blocks + 1]");
+  }
   for (int i = 0; i < r; ++i)
     if (!(i < int(options.quasi_static.size()) && options.quasi_static[size_t(i)]) &&
         (!(osc.lambda[i] > 0) || !(osc.damping[i] >= 0) || 0.25 * osc.damping[i] * osc.damping[i] >= osc.lambda[i]))

@@ -38,6 +38,11 @@ struct NonlinearSynthesisOptions {
   // More listeners: the same motion heard through these transfers as well (one channel each,
   // in NonlinearSynthesisResult::extra_samples), so the integration runs once for all of them.
   std::vector<Eigen::VectorXcd> extra_transfers;
+  // A moving object: when set, channel c hears varying_transfers[c] ([r, blocks + 1], column b
+  // at the start of block b, linearly interpolated within it, transfer_block samples per block)
+  // instead of the fixed transfers (one matrix per channel: `transfer`, then the extras).
+  std::vector<Eigen::MatrixXcd> varying_transfers;
+  int transfer_block = 0;
 };
 
 struct NonlinearSynthesisResult {

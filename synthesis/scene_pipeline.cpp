@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "meshes/generators.h"
@@ -84,6 +86,7 @@ struct ObjectState {
   };
   std::vector<Strike> strikes;
   std::optional<DropResult> drop;
+  bool drops_done = false;
   bool nonlinear = false;
   std::string nonlinear_reason, transfer, transfer_reason;
   double peak_w_over_h = 0;
@@ -340,19 +343,31 @@ class Pipeline {
                                cached ? 0 : estimate_modes_seconds(tris, o.mode_cap, !o.shell)});
         if (cached) load_cached_modes(o);
       }
-      for (const auto& d : scene_.drops)
-        if (d.object == s.name)
-          plan_.steps.push_back({s.name, "drop", "compute", "Bullet, from " + fmt("%.3g", d.height) + " m",
-                                 "the scene drops it: contacts become impacts", 0.5 + 2.0 * scene_.duration});
+      for (size_t j = 0; j < scene_.drops.size(); ++j)
+        if (scene_.drops[j].object == s.name) {
+          const bool cached = (o.model || !o.mesh_key.empty()) && o.shell &&
+                              cache_.contains("drop", drop_key(o, j), "drop.json");
+          plan_.steps.push_back({s.name, "drop", cached ? "cached" : "compute",
+                                 "Bullet, from " + fmt("%.3g", scene_.drops[j].height) + " m",
+                                 "the scene drops it: contacts become impacts", cached ? 0 : 0.5 + 0.1 * scene_.duration});
+        }
       // Effects that depend on the modes (and impacts) are decided now when the modes are cached.
+      // Effects that depend on the impacts are decided now when the modes (and the drop) are cached.
       const bool know_modes = o.model != nullptr;
-      if (know_modes && !has_drop(s.name)) {
+      bool know_impacts = !has_drop(s.name);
+      if (know_modes && !know_impacts && o.shell) {
+        know_impacts = true;
+        for (size_t j = 0; j < scene_.drops.size(); ++j)
+          if (scene_.drops[j].object == s.name) know_impacts &= cache_.contains("drop", drop_key(o, j), "drop.json");
+        if (know_impacts) simulate_drops(o);  // loads the cached drop
+      }
+      if (know_modes && know_impacts) {
         resolve_strikes(o);
         decide_effects(o);
       } else {
         decide_effects_before_modes(o);
       }
-      plan_nonlinear_and_transfer(o, know_modes && !has_drop(s.name));
+      plan_nonlinear_and_transfer(o, know_modes && know_impacts);
     }
     double audio_modes = 0;
     for (const auto& o : objects_) audio_modes += o.model ? o.model->num_modes() : o.mode_cap;
@@ -552,29 +567,103 @@ class Pipeline {
   }
 
   // ---- drops ----
+  // The drop's key: the object's shape and material, everything about the drop, the window.
+  std::string drop_key(const ObjectState& o, size_t j) const {
+    const SceneDrop& d = scene_.drops[j];
+    auto mat = [](const Eigen::Matrix3d& R) { return std::vector<double>(R.data(), R.data() + 9); };
+    auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+    return artifact_key("drop", {{"mesh", o.mesh_key.empty() ? source_modes_sha256(*o.model) : o.mesh_key},
+                                 {"material", material_json(o.material)}, {"height", d.height},
+                                 {"rotation", mat(o.spec->pose.rotation * d.rotation)}, {"velocity", vec(d.velocity)},
+                                 {"angular_velocity", vec(d.angular_velocity)}, {"restitution", d.restitution},
+                                 {"friction", d.friction}, {"release", d.time}, {"window", scene_.duration - d.time}});
+  }
+
+  static json drop_json(const DropResult& r) {
+    auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+    json impacts = json::array(), poses = json::array();
+    for (const auto& i : r.impacts)
+      impacts.push_back({{"time", i.time}, {"vertex", i.vertex}, {"impulse_body", vec(i.impulse_body)},
+                         {"impulse_world", vec(i.impulse_world)}, {"point_world", vec(i.point_world)},
+                         {"approach_speed", i.approach_speed}});
+    for (const auto& p : r.poses)
+      poses.push_back({{"time", p.time}, {"rotation", std::vector<double>(p.rotation.data(), p.rotation.data() + 9)},
+                       {"translation", vec(p.translation)}});
+    return {{"impacts", impacts}, {"poses", poses}, {"contact_impulse", vec(r.contact_impulse)},
+            {"gravity_impulse", vec(r.gravity_impulse)}, {"momentum_change", vec(r.momentum_change)},
+            {"contact_angular_impulse", vec(r.contact_angular_impulse)},
+            {"angular_momentum_change", vec(r.angular_momentum_change)}, {"raw_contacts", r.raw_contacts},
+            {"merged", r.merged}, {"resting_dropped", r.resting_dropped}, {"steps", r.steps}};
+  }
+
+  static DropResult drop_from_json(const json& j) {
+    auto vec = [](const json& a) { return Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); };
+    DropResult r;
+    for (const auto& i : j.at("impacts"))
+      r.impacts.push_back({i.at("time").get<double>(), i.at("vertex").get<int>(), vec(i.at("impulse_body")),
+                           vec(i.at("impulse_world")), vec(i.at("point_world")), i.at("approach_speed").get<double>()});
+    for (const auto& p : j.at("poses")) {
+      BodyPose b;
+      b.time = p.at("time").get<double>();
+      const std::vector<double> R = p.at("rotation").get<std::vector<double>>();
+      if (R.size() != 9) throw std::runtime_error("a pose's rotation is not 3x3");
+      b.rotation = Eigen::Map<const Eigen::Matrix3d>(R.data());
+      b.translation = vec(p.at("translation"));
+      r.poses.push_back(b);
+    }
+    r.contact_impulse = vec(j.at("contact_impulse"));
+    r.gravity_impulse = vec(j.at("gravity_impulse"));
+    r.momentum_change = vec(j.at("momentum_change"));
+    r.contact_angular_impulse = vec(j.at("contact_angular_impulse"));
+    r.angular_momentum_change = vec(j.at("angular_momentum_change"));
+    r.raw_contacts = j.at("raw_contacts").get<int>();
+    r.merged = j.at("merged").get<int>();
+    r.resting_dropped = j.at("resting_dropped").get<int>();
+    r.steps = j.at("steps").get<int>();
+    return r;
+  }
+
+  // ---- drops (Bullet; cached like every other precomputation) ----
   void simulate_drops(ObjectState& o) {
+    if (o.drops_done) return;
+    o.drops_done = true;
     for (size_t j = 0; j < scene_.drops.size(); ++j) {
       const SceneDrop& d = scene_.drops[j];
       if (d.object != o.spec->name) continue;
-      const double area_density = o.shell ? o.material.density * o.material.thickness : 0.0;
       if (!o.shell) fail("/drops/" + std::to_string(j), "drops of solids are not supported yet", "drop a shell object");
-      const RigidBodyInertia inertia = shell_inertia(o.surface, area_density);
-      DropSpec spec;
-      spec.height = d.height;
-      spec.orientation = o.spec->pose.rotation * d.rotation;
-      spec.velocity = d.velocity;
-      spec.angular_velocity = d.angular_velocity;
-      spec.release_time = d.time;
-      spec.restitution = d.restitution;
-      spec.friction = d.friction;
-      spec.seed = seed_from_key(artifact_key("drop", {{"mesh", o.mesh_key}, {"index", j}}));
-      const double t0 = wall_seconds();
-      o.drop = simulate_drop(o.surface, inertia, spec, scene_.duration - d.time, 1.0 / 200);
-      CacheEvent e;
-      e.object = o.spec->name, e.stage = "drop", e.hit = false, e.seconds = wall_seconds() - t0;
-      e.note = std::to_string(o.drop->impacts.size()) + " impacts from " + std::to_string(o.drop->raw_contacts) +
-               " contacts (" + std::to_string(o.drop->resting_dropped) + " resting dropped)";
-      drop_events_.push_back(e);
+      const std::string key = drop_key(o, j);
+      std::function<std::shared_ptr<DropResult>(const std::string&)> load = [](const std::string& p) {
+        std::ifstream in(p);
+        if (!in) throw std::runtime_error(p + ": cannot read");
+        return std::make_shared<DropResult>(drop_from_json(json::parse(in)));
+      };
+      std::function<std::shared_ptr<DropResult>()> compute = [&]() {
+        const RigidBodyInertia inertia = shell_inertia(o.surface, o.material.density * o.material.thickness);
+        DropSpec spec;
+        spec.height = d.height;
+        spec.orientation = o.spec->pose.rotation * d.rotation;
+        spec.velocity = d.velocity;
+        spec.angular_velocity = d.angular_velocity;
+        spec.release_time = d.time;
+        spec.restitution = d.restitution;
+        spec.friction = d.friction;
+        spec.seed = seed_from_key(key);
+        return std::make_shared<DropResult>(simulate_drop(o.surface, inertia, spec, scene_.duration - d.time, 1.0 / 200));
+      };
+      std::function<void(const std::shared_ptr<DropResult>&, const std::string&)> store =
+          [](const std::shared_ptr<DropResult>& r, const std::string& p) {
+            write_atomically(p, [&](const std::string& tmp) {
+              std::ofstream f(tmp);
+              f << drop_json(*r).dump();  // doubles round-trip exactly
+              f.close();
+              if (!f) throw InputError(p + ": cannot write", "free space in the cache directory");
+            });
+          };
+      const std::shared_ptr<DropResult> r = cache_.get<std::shared_ptr<DropResult>>(o.spec->name, "drop", key, "drop.json", load, compute, store);
+      o.drop = *r;
+      result_.warnings.push_back(o.spec->name + ": the drop gave " + std::to_string(r->impacts.size()) + " impacts from " +
+                                 std::to_string(r->raw_contacts) + " contacts (" + std::to_string(r->resting_dropped) +
+                                 " resting contacts dropped, " + std::to_string(r->merged) + " merged)");
     }
   }
 
@@ -812,7 +901,6 @@ class Pipeline {
       sum.synthesis_seconds = wall_seconds() - t0;
       result_.objects.push_back(sum);
     }
-    for (const auto& e : drop_events_) result_.warnings.push_back(e.object + ": drop simulated in " + fmt("%.2f", e.seconds) + " s, " + e.note);
     for (const auto& ch : result_.channels)
       for (double x : ch) result_.peak_pascal = std::max(result_.peak_pascal, std::abs(x));
     result_.synthesis_seconds = wall_seconds() - t_syn;
@@ -862,28 +950,42 @@ class Pipeline {
     for (const auto& w : modes_that_cannot_ring(osc)) sum->modes_silent += !w.empty();
     std::vector<std::vector<double>> channels;
 
+    // The transfer to each listener: fixed, or (a dropped object moves) one column per block of
+    // 256 samples, the listener's direction in the body frame following the object.
+    const int block = 256, blocks = (n + block - 1) / block;
+    std::vector<Eigen::VectorXcd> c;
+    std::vector<Eigen::MatrixXcd> C;
     if (o.drop) {
-      if (o.nonlinear)
-        result_.warnings.push_back(o.spec->name + ": a dropped (moving) object is synthesized linearly: nonlinear "
-                                   "synthesis with a moving listener direction is not supported yet");
-      // The object moves: the listener's direction in the body frame follows it, block by block.
       // The drop happens where the object's pose puts it on the floor (the simulation is at x = y = 0).
-      const int block = 256, blocks = (n + block - 1) / block;
       const Eigen::Vector3d offset(o.spec->pose.position.x(), o.spec->pose.position.y(), 0.0);
       for (size_t k = 0; k < L; ++k) {
-        Eigen::MatrixXcd c(model.num_modes(), blocks + 1);
+        Eigen::MatrixXcd ck(model.num_modes(), blocks + 1);
         for (int b = 0; b <= blocks; ++b) {
           const BodyPose pose = pose_at(*o.drop, double(b) * block / scene_.sample_rate);
-          c.col(b) = transfer_at(pose.rotation.transpose() * (scene_.listeners[k] - pose.translation - offset));
+          ck.col(b) = transfer_at(pose.rotation.transpose() * (scene_.listeners[k] - pose.translation - offset));
         }
-        channels.push_back(synthesize_linear_varying(osc, impulses, c, block, n));
+        C.push_back(ck);
       }
-      return channels;
+    } else {
+      for (size_t k = 0; k < L; ++k) c.push_back(transfer_at(o.spec->pose.to_body(scene_.listeners[k])));
     }
-    std::vector<Eigen::VectorXcd> c;
-    for (size_t k = 0; k < L; ++k) c.push_back(transfer_at(o.spec->pose.to_body(scene_.listeners[k])));
+    // Linear synthesis of modes [first, first + count) into every channel.
+    auto add_linear = [&](int first, int count) {
+      ModalOscillators part;
+      part.sample_rate = osc.sample_rate;
+      part.lambda = osc.lambda.segment(first, count);
+      part.damping = osc.damping.segment(first, count);
+      std::vector<ModalImpulse> imp = impulses;
+      for (auto& m : imp) m.modal = Eigen::VectorXd(m.modal.segment(first, count));
+      for (size_t k = 0; k < L; ++k) {
+        const std::vector<double> y = o.drop ? synthesize_linear_varying(part, imp, C[k].middleRows(first, count), block, n)
+                                             : synthesize_linear(part, imp, c[k].segment(first, count), n);
+        if (channels.size() <= k) channels.emplace_back(size_t(n), 0.0);
+        for (int s = 0; s < n; ++s) channels[k][size_t(s)] += y[size_t(s)];
+      }
+    };
     if (!o.nonlinear || !o.cubature) {
-      for (size_t k = 0; k < L; ++k) channels.push_back(synthesize_linear(osc, impulses, c[k], n));
+      add_linear(0, model.num_modes());
       return channels;
     }
 
@@ -896,14 +998,22 @@ class Pipeline {
     dn.oscillators.lambda = osc.lambda.head(r);
     dn.oscillators.damping = osc.damping.head(r);
     dn.oscillators.sample_rate = osc.sample_rate;
-    dn.transfer = c[0].head(r);
+    dn.transfer = o.drop ? Eigen::VectorXcd(C[0].col(0).head(r)) : Eigen::VectorXcd(c[0].head(r));
     for (const auto& imp : impulses) dn.impulses.push_back({imp.time, Eigen::VectorXd(imp.modal.head(r))});
     attach_nonlinear_remainder(low, *o.cubature, dn);  // grows everything by the derivative coordinates
     const int aug = int(dn.transfer.size()) - r;
     for (size_t k = 1; k < L; ++k) {
       Eigen::VectorXcd ck = Eigen::VectorXcd::Zero(r + aug);
-      ck.head(r) = c[k].head(r);
+      ck.head(r) = o.drop ? Eigen::VectorXcd(C[k].col(0).head(r)) : Eigen::VectorXcd(c[k].head(r));
       dn.nonlinear_options.extra_transfers.push_back(ck);
+    }
+    if (o.drop) {
+      dn.nonlinear_options.transfer_block = block;
+      for (size_t k = 0; k < L; ++k) {
+        Eigen::MatrixXcd ck = Eigen::MatrixXcd::Zero(r + aug, blocks + 1);  // derivative coordinates are silent
+        ck.topRows(r) = C[k].topRows(r);
+        dn.nonlinear_options.varying_transfers.push_back(ck);
+      }
     }
     NonlinearSynthesisResult res =
         synthesize_nonlinear(dn.oscillators, dn.impulses, dn.transfer, n, dn.remainder, dn.nonlinear_options);
@@ -911,18 +1021,7 @@ class Pipeline {
     sum->derivative_coordinates = aug;
     channels.push_back(std::move(res.samples));
     for (auto& e : res.extra_samples) channels.push_back(std::move(e));
-    if (rest > 0) {
-      ModalOscillators high;
-      high.sample_rate = osc.sample_rate;
-      high.lambda = osc.lambda.tail(rest);
-      high.damping = osc.damping.tail(rest);
-      std::vector<ModalImpulse> imp = impulses;
-      for (auto& m : imp) m.modal = Eigen::VectorXd(m.modal.tail(rest));
-      for (size_t k = 0; k < L; ++k) {
-        const std::vector<double> lin = synthesize_linear(high, imp, c[k].tail(rest), n);
-        for (int s = 0; s < n; ++s) channels[k][size_t(s)] += lin[size_t(s)];
-      }
-    }
+    if (rest > 0) add_linear(r, rest);
     return channels;
   }
 
@@ -931,7 +1030,6 @@ class Pipeline {
   PlannerSettings set_;
   ArtifactCache cache_;
   std::vector<ObjectState> objects_;
-  std::vector<CacheEvent> drop_events_;
   Plan plan_;
   SceneResult result_;
 };

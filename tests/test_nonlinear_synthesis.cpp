@@ -64,6 +64,45 @@ TEST(NonlinearSynthesis, WithoutRemainderItIsLinearSynthesis) {
   EXPECT_EQ(nl.substeps, 1);
 }
 
+// A moving listener (a dropped object): the transfer changes per block. Without remainder the
+// integrator must give linear synthesis with the same varying transfer, for every channel.
+TEST(NonlinearSynthesis, VaryingTransferWithoutRemainderIsLinearVaryingSynthesis) {
+  const ModalOscillators o = three_modes(1.0);
+  std::vector<ModalImpulse> imp(2);
+  imp[0].time = 0.001;
+  imp[0].modal = Eigen::Vector3d(0.3, -0.2, 0.1);
+  imp[1].time = 0.0123456;
+  imp[1].modal = Eigen::Vector3d(-0.1, 0.25, 0.05);
+  const int n = 8000, block = 256, blocks = (n + block - 1) / block;
+  std::vector<Eigen::MatrixXcd> C(2, Eigen::MatrixXcd(3, blocks + 1));
+  for (int b = 0; b <= blocks; ++b)
+    for (int i = 0; i < 3; ++i) {
+      C[0](i, b) = std::polar(1.0 + 0.3 * i, 0.05 * b + i);
+      C[1](i, b) = std::polar(0.5, -0.08 * b * (i + 1));
+    }
+  NonlinearSynthesisOptions opt;
+  opt.extra_transfers = {C[1].col(0)};
+  opt.varying_transfers = C;
+  opt.transfer_block = block;
+  const NonlinearSynthesisResult nl = synthesize_nonlinear(o, imp, C[0].col(0), n, quartic(0.0), opt);
+  ASSERT_EQ(nl.extra_samples.size(), 1u);
+  for (int ch = 0; ch < 2; ++ch) {
+    const auto lin = synthesize_linear_varying(o, imp, C[size_t(ch)], block, n);
+    const std::vector<double>& y = ch == 0 ? nl.samples : nl.extra_samples[0];
+    double diff = 0;
+    for (size_t k = 0; k < lin.size(); ++k) diff = std::max(diff, std::abs(lin[k] - y[k]));
+    std::printf("channel %d: max |nonlinear - linear| / max |linear| = %.3g\n", ch, diff / max_abs(lin));
+    EXPECT_LE(diff, 1e-10 * max_abs(lin));
+  }
+  // And the varying kernel with a constant transfer is the fixed-transfer kernel.
+  Eigen::MatrixXcd still(3, blocks + 1);
+  for (int b = 0; b <= blocks; ++b) still.col(b) = C[0].col(0);
+  const auto a = synthesize_linear_varying(o, imp, still, block, n), b = synthesize_linear(o, imp, C[0].col(0), n);
+  double diff = 0;
+  for (size_t k = 0; k < a.size(); ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
+  EXPECT_LE(diff, 1e-10 * max_abs(b));
+}
+
 // Undamped, strongly nonlinear (V above 5 % of the energy): E = Σ ½ω²|q̂|² + V drifts <= 0.5 %
 // over 10⁵ steps, and the pitch of the fundamental glides down as the motion decays when damped.
 TEST(NonlinearSynthesis, EnergyIsConservedUndampedOverOneHundredThousandSteps) {

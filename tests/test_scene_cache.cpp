@@ -147,6 +147,38 @@ TEST(SceneDrop, ADroppedBowlSoundsOnlyAfterItLands) {
   EXPECT_EQ(before, 0.0);
   EXPECT_GT(after, 0.0);
   EXPECT_FALSE(identical(r.channels[0], r.channels[1]));
+  // The drop is cached like every precomputation: a rerun hits only and sounds the same.
+  const SceneResult again = run_scene(scene_in(dir, text), opt);
+  bool drop_cached = false;
+  for (const auto& e : again.cache) {
+    EXPECT_TRUE(e.hit) << e.stage;
+    drop_cached |= e.stage == "drop" && e.hit;
+  }
+  EXPECT_TRUE(drop_cached);
+  EXPECT_TRUE(identical(r.channels[0], again.channels[0]));
+  EXPECT_TRUE(identical(r.channels[1], again.channels[1]));
+  fs::remove_all(dir);
+}
+
+// kind "solid": quadratic tetrahedra (deal.II) from the closed surface, synthesized linearly.
+TEST(SceneSolid, ASolidObjectIsMeshedSolvedAndHeard) {
+  const fs::path dir = fresh_dir("scene_solid");
+  const std::string text = R"({"duration": 0.2, "objects": [{"name": "ball",
+      "mesh": {"generator": "icosphere", "radius": 0.15, "subdivisions": 2},
+      "kind": "solid", "material": "glass", "effects": {"nonlinear": "auto", "transfer": "monopole", "max_modes": 8}}],
+    "impacts": [{"object": "ball", "time": 0.01, "vertex": 0, "speed": 1.0}],
+    "listeners": [{"position": [0.5, 0.1, 0.2]}]})";
+  PipelineOptions opt;
+  opt.cache_directory = (dir / "cache").string();
+  const SceneResult r = run_scene(scene_in(dir, text), opt);
+  ASSERT_EQ(r.objects.size(), 1u);
+  EXPECT_EQ(r.objects[0].kind, "solid");
+  EXPECT_FALSE(r.objects[0].nonlinear);
+  EXPECT_EQ(r.objects[0].modes, 8);
+  ASSERT_EQ(r.objects[0].contacts.size(), 1u);
+  std::printf("%s\n", r.objects[0].contacts[0].c_str());
+  EXPECT_NE(r.objects[0].contacts[0].find("Hertz"), std::string::npos);  // a solid is a half-space for the ball
+  EXPECT_GT(r.peak_pascal, 0);
   fs::remove_all(dir);
 }
 

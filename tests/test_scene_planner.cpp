@@ -268,3 +268,77 @@ TEST(Planner, NonlinearDecisionFlipsWithinTenPercentOfTheThreshold) {
   EXPECT_TRUE(nonlinear_at(4 * J_star));
   fs::remove_all(dir);
 }
+
+// Transfer maps only for the modes the impacts excite within 60 dB of the most excited one,
+// counted here independently from the modal impulses; a strike at the plate's centre leaves out
+// the modes antisymmetric about it (nodal there). The decision does not depend on the listener.
+TEST(Planner, TransferMapsOnlyForTheModesTheImpactsExcite) {
+  const fs::path dir = fresh_dir("planner_maps");
+  // A 0.12 x 0.10 m plate on a grid whose every square is cut into four by its centre: the mesh
+  // is mirror-symmetric about both centre lines, so the modes odd about either are exactly nodal
+  // at the centre vertex.
+  {
+    const int nx = 12, ny = 10;
+    const double hx = 0.01;
+    TriMesh g;
+    std::vector<Eigen::RowVector3d> V;
+    auto grid = [&](int i, int j) { return j * (nx + 1) + i; };
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) V.emplace_back(i * hx, j * hx, 0);
+    std::vector<Eigen::RowVector3i> T;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int c = int(V.size());
+        V.emplace_back((i + 0.5) * hx, (j + 0.5) * hx, 0);
+        const int a = grid(i, j), b = grid(i + 1, j), d = grid(i + 1, j + 1), e = grid(i, j + 1);
+        T.emplace_back(a, b, c), T.emplace_back(b, d, c), T.emplace_back(d, e, c), T.emplace_back(e, a, c);
+      }
+    g.vertices.resize(Eigen::Index(V.size()), 3);
+    for (size_t k = 0; k < V.size(); ++k) g.vertices.row(Eigen::Index(k)) = V[k];
+    g.triangles.resize(Eigen::Index(T.size()), 3);
+    for (size_t k = 0; k < T.size(); ++k) g.triangles.row(Eigen::Index(k)) = T[k];
+    write_mesh(g, (dir / "plate.obj").string());
+  }
+  auto text = [&](const std::string& listener) {
+    return "{\"duration\": 0.1, \"objects\": [" +
+           plate_object(R"({"nonlinear": "off", "transfer": "ffat", "max_modes": 20})") +
+           R"(], "impacts": [{"object": "plate", "time": 0.01, "position": [0.06, 0.05, 0], "impulse": 0.001,
+               "direction": [0, 0, -1], "contact_duration": 0}], "listeners": [{"position": )" + listener + "}]}";
+  };
+  PipelineOptions plan;
+  plan.cache_directory = (dir / "cache").string();
+  plan.force_linear = true;
+  plan.force_monopole = true;  // computes the modes, not the maps
+  run_scene(scene_in(dir, text("[0.06, 0.05, 0.5]")), plan);
+  const ModalModel m = read_modal_model(modes_file_in(dir / "cache"));
+  // The struck vertex is the centre.
+  int v = 0;
+  for (int i = 1; i < m.mesh.num_vertices(); ++i)
+    if ((m.mesh.vertices.row(i) - Eigen::RowVector3d(0.06, 0.05, 0)).norm() < 1e-9) v = i;
+  ASSERT_LT((m.mesh.vertices.row(v) - Eigen::RowVector3d(0.06, 0.05, 0)).norm(), 1e-9);
+  std::vector<double> e;
+  double top = 0;
+  for (int i = 0; i < m.num_modes(); ++i) {
+    e.push_back(0.5 * std::pow(m.shapes[size_t(i)](v, 2) * 0.001, 2));
+    top = std::max(top, e.back());
+  }
+  int expected = 0;
+  for (double x : e) expected += x >= 1e-6 * top;
+  plan.force_linear = plan.force_monopole = false;
+  plan.plan_only = true;
+  auto mapped = [&](const std::string& listener) {
+    const SceneResult r = run_scene(scene_in(dir, text(listener)), plan);
+    for (const auto& step : r.plan.steps)
+      if (step.stage == "transfer") {
+        std::printf("%s\n", step.detail.c_str());
+        return std::atoi(step.detail.substr(step.detail.find(" for ") + 5).c_str());
+      }
+    return -1;
+  };
+  const int here = mapped("[0.06, 0.05, 0.5]"), there = mapped("[-0.4, 0.3, 0.2]");
+  std::printf("%d of %d modes excited within 60 dB (planner: %d; moved listener: %d)\n", expected, m.num_modes(), here, there);
+  EXPECT_EQ(here, expected);
+  EXPECT_EQ(there, expected);
+  EXPECT_LT(expected, m.num_modes());
+  fs::remove_all(dir);
+}
