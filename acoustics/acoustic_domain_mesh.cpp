@@ -15,6 +15,7 @@
 
 #include "common/error.h"
 #include "common/log.h"
+#include "meshes/gmsh_surface.h"
 #include "meshes/mesh_io.h"
 
 namespace shellsound::acoustics {
@@ -335,25 +336,7 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
       // as they are. Node tag = input vertex index + 1. A discrete surface without a
       // parametrization is never remeshed, so these triangles become the volume's faces.
       for (int c = 0; c < n_components; ++c) {
-        const int tag = gmsh::model::addDiscreteEntity(2);
-        object_surfaces.push_back(tag);
-        std::vector<int> vertices;
-        std::vector<std::size_t> tri_nodes;
-        for (int t : plan.component_triangles[size_t(c)])
-          for (int i = 0; i < 3; ++i) {
-            vertices.push_back(object.triangles(t, i));
-            tri_nodes.push_back(std::size_t(object.triangles(t, i)) + 1);
-          }
-        std::sort(vertices.begin(), vertices.end());
-        vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-        std::vector<std::size_t> tags;
-        std::vector<double> xyz;
-        for (int v : vertices) {
-          tags.push_back(std::size_t(v) + 1);
-          for (int k = 0; k < 3; ++k) xyz.push_back(object.vertices(v, k));
-        }
-        gmsh::model::mesh::addNodes(2, tag, tags, xyz);
-        gmsh::model::mesh::addElementsByType(tag, 2, {}, tri_nodes);
+        object_surfaces.push_back(add_discrete_surface(object, plan.component_triangles[size_t(c)]));
       }
 
       // Two volumes sharing the R_pml sphere's faces: the air (holes: the object's components)

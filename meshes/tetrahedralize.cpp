@@ -16,6 +16,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "meshes/gmsh_surface.h"
 #include "common/error.h"
 #include "meshes/mesh_io.h"
 
@@ -423,25 +424,7 @@ TetMesh tetrahedralize(const TriMesh& input, const TetMeshOptions& options) {
       opt.set("General.Terminal", debug ? 1 : 0);
       opt.set("General.Verbosity", debug ? 4 : 1);
       for (int c = 0; c < n_comp2; ++c) {
-        const int tag = gmsh::model::addDiscreteEntity(2);
-        surfaces.push_back(tag);
-        std::vector<int> verts;
-        std::vector<std::size_t> tri_nodes;
-        for (int t : comp_tris[size_t(c)])
-          for (int i = 0; i < 3; ++i) {
-            verts.push_back(surface.triangles(t, i));
-            tri_nodes.push_back(std::size_t(surface.triangles(t, i)) + 1);
-          }
-        std::sort(verts.begin(), verts.end());
-        verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-        std::vector<std::size_t> tags;
-        std::vector<double> xyz;
-        for (int v : verts) {
-          tags.push_back(std::size_t(v) + 1);
-          for (int k = 0; k < 3; ++k) xyz.push_back(surface.vertices(v, k));
-        }
-        gmsh::model::mesh::addNodes(2, tag, tags, xyz);
-        gmsh::model::mesh::addElementsByType(tag, 2, {}, tri_nodes);
+        surfaces.push_back(add_discrete_surface(surface, comp_tris[size_t(c)]));
       }
       // A volume for each component at even depth (outer walls), with holes for the components
       // directly inside it (odd depth, one deeper).

@@ -112,6 +112,24 @@ void print_frequency_table(const ModalModel& model, std::FILE* out) {
     std::fprintf(out, "%6d %14.4f %12.3e\n", i, model.frequency_hz(i), model.residuals[i]);
 }
 
+// --modes N, --fmax F or --band F1 F2 (default: 50 modes), checked.
+void set_mode_selection(const ModesArgs& a, EigenSolveOptions& solve) {
+  if (a.modes_given()) {
+    if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
+                                       "give the number of elastic modes wanted, e.g. --modes 50");
+    solve.num_modes = a.modes;
+  }
+  if (a.fmax != 0) {
+    if (a.fmax < 0) throw InputError("--fmax must be positive", "give a frequency in Hz, e.g. --fmax 5000");
+    solve.fmax_hz = a.fmax;
+  }
+  if (!a.band.empty()) {
+    solve.band_lo_hz = a.band[0];
+    solve.band_hi_hz = a.band[1];
+  }
+  if (!a.modes_given() && a.fmax == 0 && a.band.empty()) solve.num_modes = 50;
+}
+
 ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::string& source) {
   Material material = load_material(a.material);
   material.thickness = a.thickness;
@@ -128,20 +146,7 @@ ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::s
   ShellModesOptions opt;
   opt.bending = parse_bending_model(a.bending);
   opt.mass = parse_mass_model(a.mass);
-  if (a.modes_given()) {
-    if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
-                                       "give the number of elastic modes wanted, e.g. --modes 50");
-    opt.solve.num_modes = a.modes;
-  }
-  if (a.fmax != 0) {
-    if (a.fmax < 0) throw InputError("--fmax must be positive", "give a frequency in Hz, e.g. --fmax 5000");
-    opt.solve.fmax_hz = a.fmax;
-  }
-  if (!a.band.empty()) {
-    opt.solve.band_lo_hz = a.band[0];
-    opt.solve.band_hi_hz = a.band[1];
-  }
-  if (!a.modes_given() && a.fmax == 0 && a.band.empty()) opt.solve.num_modes = 50;
+  set_mode_selection(a, opt.solve);
   opt.solve.expected_rigid_modes = 6 * rep.components;
   ShellModesReport report;
   ModalModel model = compute_shell_modes(mesh, material, rep.closed, opt, &report);
@@ -232,20 +237,7 @@ void add_modes_command(CLI::App& app, ModesArgs& a) {
       SolidModesOptions opt;
       opt.fe_degree = sa->fe_degree;
       opt.solve.verify_count = !sa->no_count_check;
-      if (a.modes_given()) {
-        if (a.modes <= 0) throw InputError("--modes " + std::to_string(a.modes) + ": must be at least 1",
-                                           "give the number of elastic modes wanted, e.g. --modes 50");
-        opt.solve.num_modes = a.modes;
-      }
-      if (a.fmax != 0) {
-        if (a.fmax < 0) throw InputError("--fmax must be positive", "give a frequency in Hz, e.g. --fmax 5000");
-        opt.solve.fmax_hz = a.fmax;
-      }
-      if (!a.band.empty()) {
-        opt.solve.band_lo_hz = a.band[0];
-        opt.solve.band_hi_hz = a.band[1];
-      }
-      if (!a.modes_given() && a.fmax == 0 && a.band.empty()) opt.solve.num_modes = 50;
+      set_mode_selection(a, opt.solve);
       SolidModesReport report;
       model = compute_solid_modes(tet, material, opt, &report);
       spdlog::info("solid: {} tetrahedra, {} unknowns (P{}), mesh {:.2f} s, assembly {:.2f} s, factorization {:.2f} s, "

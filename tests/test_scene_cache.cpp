@@ -16,18 +16,14 @@
 
 #include "synthesis/scene.h"
 #include "synthesis/scene_pipeline.h"
+#include "tests/scene_test_support.h"
 
 namespace fs = std::filesystem;
 using namespace shellsound;
+using shellsound_test::fresh_dir;
+using shellsound_test::scene_in;
 
 namespace {
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("shellsound_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 // A nonlinear plate (generated mesh, so every stage is cached: mesh, modes, cubature), struck
 // hard, heard by one listener.
@@ -38,11 +34,6 @@ std::string plate_scene(const std::string& material, const std::string& listener
       "effects": {"nonlinear": "on", "transfer": "monopole", "max_modes": 20}}],
     "impacts": [{"object": "plate", "time": 0.01, "position": [0.03, 0.02, 0], "impulse": 0.02, "direction": [0, 0, -1]}],
     "listeners": [{"position": )" + listener + "}]}";
-}
-
-Scene scene_in(const fs::path& dir, const std::string& text) {
-  std::ofstream(dir / "scene.json") << text;
-  return read_scene((dir / "scene.json").string());
 }
 
 // A small reduced model so that the test trains its cubature in seconds.

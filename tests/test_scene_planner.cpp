@@ -20,18 +20,14 @@
 #include "synthesis/modal_synthesis.h"
 #include "synthesis/scene.h"
 #include "synthesis/scene_pipeline.h"
+#include "tests/scene_test_support.h"
 
 namespace fs = std::filesystem;
 using namespace shellsound;
+using shellsound_test::fresh_dir;
+using shellsound_test::scene_in;
 
 namespace {
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("shellsound_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream f(p);
@@ -50,11 +46,6 @@ std::string plate_file(const fs::path& dir) {
 std::string plate_object(const std::string& effects = R"({"nonlinear": "off", "transfer": "monopole", "max_modes": 30})") {
   return R"({"name": "plate", "mesh": "plate.obj", "kind": "shell", "material": "steel", "thickness": 1e-3, "effects": )" +
          effects + "}";
-}
-
-Scene scene_in(const fs::path& dir, const std::string& text) {
-  write_file(dir / "scene.json", text);
-  return read_scene((dir / "scene.json").string());
 }
 
 std::string modes_file_in(const fs::path& cache) {
