@@ -56,7 +56,7 @@ int ArtifactCache::misses() const { return int(events_.size()) - hits(); }
 
 std::string stage_code_version(const std::string& stage) {
   // Bump a stage's revision whenever its output for the same inputs changes.
-  static const std::map<std::string, int> revision = {{"mesh", 1}, {"modes", 1}, {"ffat", 1}, {"cubature", 1}, {"drop", 1}};
+  static const std::map<std::string, int> revision = {{"mesh", 2}, {"modes", 1}, {"ffat", 1}, {"cubature", 1}, {"drop", 1}};
   const auto it = revision.find(stage);
   return std::string("shellsound ") + SHELLSOUND_VERSION + " " + stage + " r" +
          std::to_string(it == revision.end() ? 0 : it->second);

@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 
 #include "acoustics/source_hash.h"
@@ -59,6 +62,47 @@ double estimate_map_seconds(bool closed) { return closed ? 30.0 : 120.0; }
 // about 2e-8 s per basis column and point per sample (default can: 8 s per audio second).
 double estimate_synthesis_seconds(int modes, double audio_seconds, int channels, int sample_rate, double nonlinear_cost) {
   return channels * modes * audio_seconds * sample_rate / 1e9 + nonlinear_cost * audio_seconds * sample_rate;
+}
+
+// A cached mesh: "SSMESH01", int64 vertices, triangles, closed, the vertices (doubles), the
+// triangles (int32), then the 64 hex digits of the SHA-256 of everything before them.
+void write_cached_mesh(const TriMesh& m, bool closed, const std::string& path) {
+  std::string bytes = "SSMESH01";
+  auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  const std::int64_t head[3] = {m.num_vertices(), m.num_triangles(), closed ? 1 : 0};
+  put(head, sizeof head);
+  put(m.vertices.data(), sizeof(double) * size_t(m.vertices.size()));
+  put(m.triangles.data(), sizeof(int) * size_t(m.triangles.size()));
+  bytes += sha256_hex(bytes);
+  write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(bytes.data(), std::streamsize(bytes.size()));
+    f.close();
+    if (!f) throw InputError(path + ": cannot write", "free space in the cache directory");
+  });
+}
+
+TriMesh read_cached_mesh(const std::string& path, bool* closed) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t head = 8 + 3 * sizeof(std::int64_t);
+  if (bytes.size() < head + 64 || bytes.compare(0, 8, "SSMESH01") != 0)
+    throw std::runtime_error(path + ": not a cached mesh");
+  std::int64_t h[3];
+  std::memcpy(h, bytes.data() + 8, sizeof h);
+  if (h[0] < 0 || h[1] < 0 || bytes.size() != head + size_t(h[0]) * 3 * sizeof(double) + size_t(h[1]) * 3 * sizeof(int) + 64)
+    throw std::runtime_error(path + ": truncated cached mesh");
+  if (sha256_hex(bytes.substr(0, bytes.size() - 64)) != bytes.substr(bytes.size() - 64))
+    throw std::runtime_error(path + ": cached mesh fails its checksum");
+  TriMesh m;
+  m.vertices.resize(Eigen::Index(h[0]), 3);
+  m.triangles.resize(Eigen::Index(h[1]), 3);
+  std::memcpy(m.vertices.data(), bytes.data() + head, size_t(h[0]) * 3 * sizeof(double));
+  std::memcpy(m.triangles.data(), bytes.data() + head + size_t(h[0]) * 3 * sizeof(double), size_t(h[1]) * 3 * sizeof(int));
+  if (m.triangles.size() && (m.triangles.minCoeff() < 0 || m.triangles.maxCoeff() >= m.num_vertices()))
+    throw std::runtime_error(path + ": cached mesh has triangle indices out of range");
+  *closed = h[2] != 0;
+  return m;
 }
 
 // Everything about one object, filled in stage by stage.
@@ -260,7 +304,9 @@ class Pipeline {
         }
         return m;
       };
-      std::function<TriMesh(const std::string&)> load = [&](const std::string& p) { return prepare(read_mesh(p), p, false); };
+      // The cache holds the checked mesh in a small binary file (SHA-256 of its payload inside):
+      // read back in milliseconds, without checking it again.
+      std::function<TriMesh(const std::string&)> load = [&](const std::string& p) { return read_cached_mesh(p, &o.closed); };
       std::function<TriMesh()> compute = [&]() {
         if (!s.mesh.file.empty()) return prepare(read_mesh(s.mesh.file), s.mesh.file, true);
         ShapeSpec spec;
@@ -268,11 +314,11 @@ class Pipeline {
         for (const auto& [k, v] : s.mesh.parameters) set_shape_parameter(spec, k, v);
         return prepare(make_shape(spec), s.mesh.generator + " generator", false);
       };
-      std::function<void(const TriMesh&, const std::string&)> store = [](const TriMesh& m, const std::string& p) {
-        write_mesh(m, p);
+      std::function<void(const TriMesh&, const std::string&)> store = [&](const TriMesh& m, const std::string& p) {
+        write_cached_mesh(m, o.closed, p);
       };
       // A mesh file is read and checked in place (its bytes are in the key); generated meshes are cached.
-      o.surface = s.mesh.file.empty() ? cache_.get<TriMesh>(s.name, "mesh", o.mesh_key, "msh", load, compute, store) : compute();
+      o.surface = s.mesh.file.empty() ? cache_.get<TriMesh>(s.name, "mesh", o.mesh_key, "mesh.bin", load, compute, store) : compute();
     }
     // The bounding sphere FFAT maps are valid outside (acoustics/transfer.cpp: bbox centre).
     std::vector<char> used(size_t(o.surface.num_vertices()), 0);

@@ -111,6 +111,26 @@ TEST(SceneCache, ACorruptCachedFileIsReplacedNotUsed) {
     }
   EXPECT_TRUE(replaced);
   EXPECT_TRUE(identical(first.channels[0], again.channels[0]));  // recomputed with the same seed: same sound
+
+  // One flipped byte in the cached mesh fails its checksum: the mesh is made again.
+  std::string mesh;
+  for (const auto& e : first.cache)
+    if (e.stage == "mesh") mesh = e.path;
+  {
+    std::fstream f(mesh, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  const SceneResult third = run_scene(scene_in(dir, text), opt);
+  for (const auto& e : third.cache)
+    if (e.stage == "mesh") {
+      std::printf("mesh: %s (%s)\n", e.hit ? "hit" : "miss", e.note.c_str());
+      EXPECT_FALSE(e.hit);
+      EXPECT_NE(e.note.find("checksum"), std::string::npos);
+    } else {
+      EXPECT_TRUE(e.hit) << e.stage;  // the same mesh again: everything downstream is still valid
+    }
+  EXPECT_TRUE(identical(first.channels[0], third.channels[0]));
   fs::remove_all(dir);
 }
 
