@@ -135,13 +135,13 @@ std::pair<int, int> find_self_intersection(const TriMesh& m) {
     lo[size_t(t)] = a.cwiseMin(b).cwiseMin(c);
     hi[size_t(t)] = a.cwiseMax(b).cwiseMax(c);
   }
-  const double eps = 1e-12 * bounding_box_diagonal(m);
+  const double diag = bounding_box_diagonal(m), eps = 1e-12 * diag;
   // Whether segment p -> q meets triangle t (closed: touching counts), t sharing no vertex with it.
   auto segment_hits = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, int t) {
     const Eigen::Vector3d a = vtx(m, m.triangles(t, 0)), b = vtx(m, m.triangles(t, 1)), c = vtx(m, m.triangles(t, 2));
     const Eigen::Vector3d d = q - p, e1 = b - a, e2 = c - a, h = d.cross(e2);
     const double det = e1.dot(h);
-    if (std::abs(det) < 1e-30 * d.norm() * e1.norm() * e2.norm()) return false;  // parallel (coplanar overlap not detected)
+    if (std::abs(det) < 1e-30 * d.norm() * e1.norm() * e2.norm()) return false;  // parallel: coplanar pairs are decided apart
     const Eigen::Vector3d s = p - a;
     const double u = s.dot(h) / det, tol = 1e-12;
     if (u < -tol || u > 1 + tol) return false;
@@ -150,6 +150,87 @@ std::pair<int, int> find_self_intersection(const TriMesh& m) {
     if (v < -tol || u + v > 1 + tol) return false;
     const double r = e2.dot(k) / det;
     return r >= -tol && r <= 1 + tol;
+  };
+  // Coplanar pairs: edge-against-triangle tests see nothing (every edge is parallel to the
+  // other plane), so they are decided in the common plane.
+  auto normal_of = [&](int t) {
+    const Eigen::Vector3d a = vtx(m, m.triangles(t, 0));
+    return (vtx(m, m.triangles(t, 1)) - a).cross(vtx(m, m.triangles(t, 2)) - a);
+  };
+  auto coplanar = [&](int ta, int tb) {
+    const Eigen::Vector3d n = normal_of(ta).normalized(), a = vtx(m, m.triangles(ta, 0));
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(n.dot(vtx(m, m.triangles(tb, i)) - a)) > 1e-9 * diag) return false;
+    return true;
+  };
+  // 2-D helpers in the plane of normal n: orient(p, q, r) > 0 when p, q, r turn counter-clockwise.
+  auto orient = [](const Eigen::Vector3d& n, const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+    return n.dot((q - p).cross(r - p));
+  };
+  // Whether two coplanar triangles with no shared vertex overlap (interiors or edges meet).
+  auto coplanar_overlap = [&](int ta, int tb) {
+    const Eigen::Vector3d n = normal_of(ta).normalized();
+    Eigen::Vector3d A[3], B[3];
+    for (int i = 0; i < 3; ++i) A[i] = vtx(m, m.triangles(ta, i)), B[i] = vtx(m, m.triangles(tb, i));
+    const double scale = 1e-12 * diag * diag;
+    auto segments_cross = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
+                              const Eigen::Vector3d& u) {
+      const double d1 = orient(n, p, q, r), d2 = orient(n, p, q, u), d3 = orient(n, r, u, p), d4 = orient(n, r, u, q);
+      return ((d1 > scale && d2 < -scale) || (d1 < -scale && d2 > scale)) &&
+             ((d3 > scale && d4 < -scale) || (d3 < -scale && d4 > scale));
+    };
+    auto inside = [&](const Eigen::Vector3d& x, const Eigen::Vector3d* tri) {
+      const double s0 = orient(n, tri[0], tri[1], x), s1 = orient(n, tri[1], tri[2], x), s2 = orient(n, tri[2], tri[0], x);
+      return (s0 > scale && s1 > scale && s2 > scale) || (s0 < -scale && s1 < -scale && s2 < -scale);
+    };
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (segments_cross(A[i], A[(i + 1) % 3], B[j], B[(j + 1) % 3])) return true;
+    return inside(A[0], B) || inside(B[0], A);
+  };
+  // Two triangles sharing exactly vertex v (a fold through it): they meet beyond v when some
+  // direction from v enters both. Coplanar: their angular sectors at v overlap. Otherwise the
+  // only candidates are ±(n_a × n_b), the line common to both planes.
+  auto fold_through_vertex = [&](int ta, int tb, int v) {
+    auto sector = [&](int t, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+      int k = 0;
+      while (m.triangles(t, k) != v) ++k;
+      const Eigen::Vector3d x = vtx(m, v);
+      e1 = vtx(m, m.triangles(t, (k + 1) % 3)) - x;
+      e2 = vtx(m, m.triangles(t, (k + 2) % 3)) - x;
+    };
+    Eigen::Vector3d a1, a2, b1, b2;
+    sector(ta, a1, a2);
+    sector(tb, b1, b2);
+    const Eigen::Vector3d na = a1.cross(a2), nb = b1.cross(b2);
+    // d strictly inside the sector (e1, e2) of normal n (the sector's angle is below π).
+    auto within = [](const Eigen::Vector3d& n, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Eigen::Vector3d& d) {
+      const double tol = 1e-9 * n.norm() * d.norm();
+      return n.dot(e1.cross(d)) > tol && n.dot(d.cross(e2)) > tol;
+    };
+    const Eigen::Vector3d line = na.normalized().cross(nb.normalized());
+    if (line.norm() < 1e-6) {  // coplanar (or nearly): compare sectors in the plane
+      if (na.dot(nb) < 0) {    // opposite orientation in the same plane: compare with b's edges swapped
+        std::swap(b1, b2);
+      }
+      return within(na, a1, a2, b1) || within(na, a1, a2, b2) || within(na, b1, b2, a1) || within(na, b1, b2, a2) ||
+             within(na, a1, a2, (b1.normalized() + b2.normalized()));
+    }
+    for (const Eigen::Vector3d& d : {line, Eigen::Vector3d(-line)})
+      if (within(na, a1, a2, d) && within(nb, b1, b2, d)) return true;
+    return false;
+  };
+  // Two triangles sharing an edge fold onto each other only when they are coplanar with their
+  // opposite vertices on the same side of the edge.
+  auto fold_over_edge = [&](int ta, int tb, int u, int w) {
+    if (!coplanar(ta, tb)) return false;
+    auto opposite = [&](int t) {
+      for (int k = 0; k < 3; ++k)
+        if (m.triangles(t, k) != u && m.triangles(t, k) != w) return vtx(m, m.triangles(t, k));
+      return vtx(m, u);
+    };
+    const Eigen::Vector3d n = normal_of(ta).normalized(), p = vtx(m, u), q = vtx(m, w);
+    return orient(n, p, q, opposite(ta)) * orient(n, p, q, opposite(tb)) > 0;
   };
   // Sweep along x over the triangles' boxes.
   std::vector<int> order(static_cast<size_t>(T));
@@ -161,10 +242,23 @@ std::pair<int, int> find_self_intersection(const TriMesh& m) {
       const int tb = order[j];
       if ((lo[size_t(tb)].array() > hi[size_t(ta)].array() + eps).any() || (lo[size_t(ta)].array() > hi[size_t(tb)].array() + eps).any())
         continue;
-      bool shared = false;
+      std::vector<int> shared;
       for (int x = 0; x < 3; ++x)
-        for (int y = 0; y < 3; ++y) shared = shared || m.triangles(ta, x) == m.triangles(tb, y);
-      if (shared) continue;  // neighbours (a fold through a shared vertex is not detected)
+        for (int y = 0; y < 3; ++y)
+          if (m.triangles(ta, x) == m.triangles(tb, y)) shared.push_back(m.triangles(ta, x));
+      if (shared.size() == 1) {
+        if (fold_through_vertex(ta, tb, shared[0])) return {ta, tb};
+        continue;
+      }
+      if (shared.size() == 2) {
+        if (fold_over_edge(ta, tb, shared[0], shared[1])) return {ta, tb};
+        continue;
+      }
+      if (shared.size() == 3) return {ta, tb};  // the same triangle twice
+      if (coplanar(ta, tb)) {
+        if (coplanar_overlap(ta, tb)) return {ta, tb};
+        continue;
+      }
       for (int pass = 0; pass < 2; ++pass) {
         const int s = pass ? tb : ta, t = pass ? ta : tb;
         for (int e = 0; e < 3; ++e)

@@ -55,8 +55,10 @@ TetMesh tetrahedralize(const TriMesh& surface, const TetMeshOptions& options = {
 int refine_surface_to_targets(TriMesh& mesh, std::vector<double>& vertex_target, long long max_vertices);
 
 // The first pair of triangles that cross or touch away from shared vertices ({-1, -1}: none).
-// Edge-against-triangle tests over a sweep of the triangles' boxes; coplanar overlaps and folds
-// through a shared vertex are not detected.
+// A sweep over the triangles' boxes; for each pair: edge-against-triangle tests, or, for coplanar
+// pairs, 2-D edge crossings and containment; a pair sharing one vertex meets beyond it when a
+// direction from the vertex enters both (their sectors overlap in a common plane, or the planes'
+// common line lies in both); a pair sharing an edge only when folded flat onto each other.
 std::pair<int, int> find_self_intersection(const TriMesh& mesh);
 
 // Wall thickness at each vertex: the shortest inward ray distance to the rest of the surface,

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <set>
 
+#include "meshes/generators.h"
 #include "meshes/mesh_io.h"
 #include "meshes/tetrahedralize.h"
 #include "modal/modal_model.h"
@@ -148,6 +149,57 @@ TEST(Tetrahedralize, BisectionMeetsNonUniformTargetsAndFindsSelfIntersections) {
   EXPECT_LT(m.num_vertices(), 20000);  // bounded: no needles
   EXPECT_GE(find_self_intersection(overlapping_boxes()).first, 0);
   EXPECT_EQ(find_self_intersection(make_box_surface(0.1, 0.02, 0.01, 0.005)).first, -1);
+}
+
+namespace {
+TriMesh from_lists(const std::vector<Eigen::RowVector3d>& V, const std::vector<Eigen::RowVector3i>& T) {
+  TriMesh m;
+  m.vertices.resize(Eigen::Index(V.size()), 3);
+  for (size_t i = 0; i < V.size(); ++i) m.vertices.row(Eigen::Index(i)) = V[i];
+  m.triangles.resize(Eigen::Index(T.size()), 3);
+  for (size_t i = 0; i < T.size(); ++i) m.triangles.row(Eigen::Index(i)) = T[i];
+  return m;
+}
+}  // namespace
+
+// The cases edge-against-triangle tests cannot see: coplanar overlaps, folds through a shared
+// vertex (coplanar and not), a face folded flat over its neighbour; and no false alarm on
+// coplanar fans and touching-free neighbours (box, sphere, can, a flat-faced box).
+TEST(Tetrahedralize, FindsCoplanarOverlapsAndFoldsWithoutFalseAlarms) {
+  using V = Eigen::RowVector3d;
+  using I = Eigen::RowVector3i;
+  // Two coplanar triangles, disjoint vertices, overlapping (a star of David), and apart.
+  EXPECT_GE(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(0.5, 1, 0), V(0, 0.6, 0), V(1, 0.6, 0), V(0.5, -0.4, 0)},
+                                              {I(0, 1, 2), I(3, 4, 5)})).first, 0);
+  EXPECT_EQ(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(0.5, 1, 0), V(2, 0, 0), V(3, 0, 0), V(2.5, 1, 0)},
+                                              {I(0, 1, 2), I(3, 4, 5)})).first, -1);
+  // One coplanar triangle inside another (no edge crosses).
+  EXPECT_GE(find_self_intersection(from_lists({V(0, 0, 0), V(3, 0, 0), V(0, 3, 0), V(0.5, 0.5, 0), V(1, 0.5, 0), V(0.5, 1, 0)},
+                                              {I(0, 1, 2), I(3, 4, 5)})).first, 0);
+  // Sharing vertex 0, coplanar: overlapping sectors, and sectors side by side.
+  EXPECT_GE(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(0, 1, 0), V(1, 0.3, 0), V(0.3, 1, 0)},
+                                              {I(0, 1, 2), I(0, 3, 4)})).first, 0);
+  EXPECT_EQ(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(1, 1, 0), V(0, 1, 0), V(-1, 1, 0)},
+                                              {I(0, 1, 2), I(0, 3, 4)})).first, -1);
+  // Sharing vertex 0, not coplanar: one pierces the other beyond the vertex, and one that does not.
+  EXPECT_GE(find_self_intersection(from_lists({V(0, 0, 0), V(1, -0.5, 0), V(1, 0.5, 0), V(1, 0, -0.5), V(1, 0, 0.5)},
+                                              {I(0, 1, 2), I(0, 3, 4)})).first, 0);
+  EXPECT_EQ(find_self_intersection(from_lists({V(0, 0, 0), V(1, -0.5, 0), V(1, 0.5, 0), V(-1, 0, -0.5), V(-1, 0, 0.5)},
+                                              {I(0, 1, 2), I(0, 3, 4)})).first, -1);
+  // Sharing an edge: folded flat onto each other, and flat side by side.
+  EXPECT_GE(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(0.5, 1, 0), V(0.3, 0.8, 0)},
+                                              {I(0, 1, 2), I(1, 0, 3)})).first, 0);
+  EXPECT_EQ(find_self_intersection(from_lists({V(0, 0, 0), V(1, 0, 0), V(0.5, 1, 0), V(0.5, -1, 0)},
+                                              {I(0, 1, 2), I(1, 0, 3)})).first, -1);
+  // Closed surfaces with flat faces and curved ones: no false alarm.
+  EXPECT_EQ(find_self_intersection(make_box_surface(0.1, 0.02, 0.01, 0.005)).first, -1);
+  MeshSize size;
+  size.triangles = 4000;
+  EXPECT_EQ(find_self_intersection(make_sphere(0.1, size)).first, -1);
+  EXPECT_EQ(find_self_intersection(make_icosphere(0.1, 4)).first, -1);
+  EXPECT_EQ(find_self_intersection(make_can(0.08, 0.2, size)).first, -1);
+  // Two boxes crossing each other are still caught.
+  EXPECT_GE(find_self_intersection(overlapping_boxes()).first, 0);
 }
 
 TEST(FreeBar, QuadraticBendingWithinOnePointFivePercentOfTimoshenko) {
