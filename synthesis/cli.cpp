@@ -379,6 +379,7 @@ struct ValidateArgs {
   std::string study, out_dir;
   std::vector<double> edge_lengths = {0.008, 0.004, 0.002};
   int modes = 10;
+  double time_cap = 120;  // solids-cost
   double junction_refinement = 0.25;
   double thickness_over_radius = 0.01;
   std::string mass = "lumped";
@@ -415,6 +416,8 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--preset", v.preset, "surrogate: transfer preset")->capture_default_str();
   cmd->add_option("-o,--output", v.out_dir, "report directory")->required();
   cmd->add_option("--edge-lengths", v.edge_lengths, "convergence: edge lengths (m), each half the previous");
+  cmd->add_option("--time-cap", v.time_cap, "solids-cost: stop refining P1 past this estimated time per mesh (s; 0: only the 20 GB limit)")
+      ->capture_default_str();
   cmd->add_option("--modes", v.modes, "convergence: modes compared")->capture_default_str();
   cmd->add_option("--h-over-r", v.thickness_over_radius, "shells: sphere thickness over radius")
       ->capture_default_str();
@@ -476,7 +479,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       SolidStudyOptions o;
       md = run_solid_study(o);
     } else if (v.study == "solids-cost") {
-      md = run_solid_cost_study();
+      md = run_solid_cost_study(v.time_cap);
     } else if (v.study == "backbone") {
       md = run_backbone_report();
     } else {

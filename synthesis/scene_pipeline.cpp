@@ -468,8 +468,8 @@ class Pipeline {
         if (imp.object == s.name) w = std::max(w, estimated_impulse(o, imp) / (8 * std::sqrt(D * m.density * h)));
       o.peak_w_over_h = w / h;
       o.nonlinear = o.peak_w_over_h >= set_.nonlinear_threshold;
-      o.nonlinear_reason = "estimated peak deflection " + fmt("%.3g", o.peak_w_over_h) + " h (infinite-plate estimate; " +
-                           (has_drop(s.name) ? "drop impacts not known yet; " : "") + "re-decided from the modes) " +
+      o.nonlinear_reason = "estimated peak deflection " + fmt("%.3g", o.peak_w_over_h) + " h (infinite-plate estimate" +
+                           (has_drop(s.name) ? "; the drop's impacts are not known yet" : "") + ") " +
                            (o.nonlinear ? ">= " : "< ") + fmt("%.2g", set_.nonlinear_threshold) + " h";
     }
   }

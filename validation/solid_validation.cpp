@@ -763,14 +763,15 @@ double p1_unknowns(const BarSpec& s, double n) {
 
 }  // namespace
 
-std::string run_solid_cost_study() {
+std::string run_solid_cost_study(double time_limit_s) {
   BarSpec spec;  // 0.3 x 0.02 x 0.01 m aluminium, L/h = 30
   spec.modes = 4;  // the first weak-axis bending mode is the lowest elastic one at L/h = 30
   const Material mat = load_material(spec.material);
   // The limits of P1 refinement: the brief's 20 GB, estimated (never allocated) from the factor's
-  // nonzeros (8 bytes each) extrapolated in the unknowns; and a wall-time cap so that the study
-  // runs in minutes, beyond which P1's cost is extrapolated as well.
-  const double memory_limit_bytes = 20e9, time_limit_s = 120;
+  // nonzeros (8 bytes each) extrapolated in the unknowns, and from the peak RSS (the factor
+  // estimate times the finest run's RSS-to-factor ratio: the machine has 24 GB); and an optional
+  // wall-time cap so that a quick study runs in minutes, beyond which P1's cost is extrapolated.
+  const double memory_limit_bytes = 20e9;
 
   // P2 on n = 1..4 cells through h (n = 4: about 1.1e5 unknowns).
   std::vector<CostRow> p2;
@@ -791,17 +792,26 @@ std::string run_solid_cost_study() {
   // P1, refined until it reaches the target or a limit.
   std::vector<CostRow> p1;
   std::string stop = "";
-  for (int n : {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32}) {
+  for (int n : {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 18, 20, 22, 24, 32}) {
     if (p1.size() >= 2) {  // estimate this mesh's cost from the finest (up to three) measured ones
       std::vector<double> N, nnz, T;
       for (size_t i = p1.size() >= 3 ? p1.size() - 3 : 0; i < p1.size(); ++i)
         N.push_back(double(p1[i].unknowns)), nnz.push_back(double(p1[i].factor_nonzeros)), T.push_back(p1[i].seconds);
       const double Nn = p1_unknowns(spec, n);
-      if (8 * power_fit(N, nnz).at(Nn) > memory_limit_bytes) {
+      const double factor_bytes = 8 * power_fit(N, nnz).at(Nn);
+      const double rss_per_factor = p1.back().peak_rss_mb * 1e6 / (8.0 * double(p1.back().factor_nonzeros));
+      if (factor_bytes > memory_limit_bytes) {
         stop = "stopped before n = " + std::to_string(n) + ": estimated factor memory above 20 GB";
         break;
       }
-      if (power_fit(N, T).at(Nn) > time_limit_s) {
+      if (factor_bytes * rss_per_factor > memory_limit_bytes) {
+        stop = "stopped before n = " + std::to_string(n) + ": estimated peak memory " +
+               fmt("%.1f", factor_bytes * rss_per_factor / 1e9) + " GB, above 20 GB (factor " +
+               fmt("%.1f", factor_bytes / 1e9) + " GB times the last run's RSS-to-factor ratio " +
+               fmt("%.2f", rss_per_factor) + ")";
+        break;
+      }
+      if (time_limit_s > 0 && power_fit(N, T).at(Nn) > time_limit_s) {
         stop = "stopped before n = " + std::to_string(n) + ": estimated time above " + fmt("%.0f", time_limit_s) +
                " s (the study's run-time cap; the 20 GB limit was not reached)";
         break;

@@ -108,7 +108,9 @@ std::string run_solid_study(const SolidStudyOptions& options);
 // The `validate solids-cost` benchmark (Markdown): error of the first weak-axis bending frequency
 // of the free-free aluminium bar (0.3 x 0.02 x 0.01 m, L/h = 30) against the cost of P1 and P2 on
 // the structured meshes make_box_tet_mesh; P1 is refined until it reaches the error of the
-// coarsest-but-one P2 mesh or its estimated factor memory passes 20 GB, then extrapolated.
-std::string run_solid_cost_study();
+// coarsest-but-one P2 mesh, until its estimated peak memory (the factor, and the process's RSS
+// scaled from the last run's RSS-to-factor ratio) passes 20 GB, or until its estimated time passes
+// `time_limit_s` (0: no time limit); beyond that its cost is extrapolated.
+std::string run_solid_cost_study(double time_limit_s = 120);
 
 }  // namespace shellsound
