@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
+#include <iterator>
 #include <string>
 
 #include "common/error.h"
@@ -331,5 +333,33 @@ TEST(Planner, TransferMapsOnlyForTheModesTheImpactsExcite) {
   EXPECT_EQ(here, expected);
   EXPECT_EQ(there, expected);
   EXPECT_LT(expected, m.num_modes());
+  fs::remove_all(dir);
+}
+
+// `shellsound plan` prints every stage's decision with its reason and an estimate, and computes
+// nothing but the (generated) mesh.
+TEST(Planner, PlanCommandPrintsDecisionsAndComputesNothing) {
+  const fs::path dir = fresh_dir("plan_cli");
+  std::ofstream(dir / "scene.json") << R"({"duration": 0.5, "objects": [{"name": "plate",
+      "mesh": {"generator": "plate", "a": 0.12, "b": 0.09, "triangles": 800},
+      "material": "steel", "thickness": 1e-3, "effects": {"nonlinear": "auto", "transfer": "auto", "band": [20, 5000]}}],
+    "impacts": [{"object": "plate", "time": 0.1, "position": [0.03, 0.02, 0], "speed": 2.0}],
+    "listeners": [{"position": [0.06, 0.045, 0.5]}]})";
+  const std::string out = (dir / "plan.txt").string();
+  const std::string cmd = std::string(SHELLSOUND_BINARY) + " plan '" + (dir / "scene.json").string() + "' --cache '" +
+                          (dir / "cache").string() + "' > '" + out + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::printf("%s", text.c_str());
+  for (const char* stage : {"mesh", "modes", "cubature", "transfer", "synthesis", "because", "estimated time"})
+    EXPECT_NE(text.find(stage), std::string::npos) << stage;
+  EXPECT_NE(text.find("modes below 5000 Hz"), std::string::npos);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir / "cache")) {
+    ++files;
+    EXPECT_NE(e.path().filename().string().rfind("mesh-", 0), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(files, 1);
   fs::remove_all(dir);
 }
