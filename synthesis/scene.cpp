@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "meshes/generators.h"
+#include "modal/material.h"
 #include "synthesis/audio_file.h"
 
 namespace shellsound {
@@ -279,7 +280,7 @@ SceneObject parse_object(const Node& o, const std::string& directory, int sample
   return obj;
 }
 
-SceneImpact parse_impact(const Node& m, const std::set<std::string>& names, double duration) {
+SceneImpact parse_impact(const Node& m, const std::set<std::string>& names, double duration, const std::string& directory) {
   m.require_object({"object", "time", "vertex", "position", "impulse", "direction", "speed", "impactor", "contact_duration"},
                    {"object", "time"});
   SceneImpact imp;
@@ -331,7 +332,15 @@ SceneImpact parse_impact(const Node& m, const std::set<std::string>& names, doub
     b.require_object({"mass", "radius", "material"}, {});
     if (b.has("mass")) imp.impactor.mass = positive(b.at("mass"), "give the ball's mass in kg");
     if (b.has("radius")) imp.impactor.radius = positive(b.at("radius"), "give the ball's radius in m");
-    if (b.has("material")) imp.impactor.material = b.at("material").string();
+    if (b.has("material")) {
+      imp.impactor.material = b.at("material").string();
+      if (imp.impactor.material.find(".json") != std::string::npos) imp.impactor.material = resolve(imp.impactor.material, directory);
+      try {
+        validate_material(load_material(imp.impactor.material), false);
+      } catch (const InputError& e) {
+        b.at("material").fail(e.problem(), e.fix());
+      }
+    }
   }
   if (m.has("contact_duration")) {
     imp.contact_duration = m.at("contact_duration").number();
@@ -432,7 +441,7 @@ Scene parse_scene(const std::string& text, const std::string& file, const std::s
   if (root.has("impacts")) {
     const Node impacts = root.at("impacts");
     impacts.array();
-    for (size_t i = 0; i < impacts.value.size(); ++i) s.impacts.push_back(parse_impact(impacts.at(i), names, s.duration));
+    for (size_t i = 0; i < impacts.value.size(); ++i) s.impacts.push_back(parse_impact(impacts.at(i), names, s.duration, directory));
   }
   if (root.has("drops")) {
     const Node drops = root.at("drops");

@@ -132,6 +132,8 @@ TEST(SceneFile, InvalidScenesFailBeforeAnyComputationNamingTheJsonPath) {
       {"three listeners", scene(plate_object(), impact,
                                 R"("listeners": [{"position": [1, 0, 0]}, {"position": [2, 0, 0]}, {"position": [3, 0, 0]}])"),
        "/listeners: expected one or two listeners"},
+      {"unknown impactor material", scene(plate_object(), R"({"object": "plate", "time": 0.1, "vertex": 5, "speed": 1, "impactor": {"material": "cheese"}})", listener),
+       "/impacts/0/impactor/material"},
       {"missing mesh file", scene(R"({"name": "plate", "mesh": "nowhere.obj", "material": "steel", "thickness": 1e-3})", impact, listener),
        "nowhere.obj"},
   };
