@@ -105,6 +105,22 @@ TriMesh read_cached_mesh(const std::string& path, bool* closed) {
   return m;
 }
 
+// The sphere a generated shape lies in, from its parameters (the generators' placement in
+// meshes/generators.cpp): centre at the middle of its extent, radius the farthest point of the
+// exact surface (the mesh's vertices lie on it). Lets a listener be checked before meshing.
+void generator_sphere(const SceneMesh& mesh, Eigen::Vector3d& c, double& R) {
+  ShapeSpec g;
+  g.shape = mesh.generator;
+  for (const auto& [k, v] : mesh.parameters) set_shape_parameter(g, k, v);
+  c.setZero();
+  if (g.shape == "sphere" || g.shape == "icosphere" || g.shape == "disc") R = g.radius;
+  else if (g.shape == "plate") R = 0.5 * std::hypot(g.a, g.b);
+  else if (g.shape == "can") c.z() = 0.5 * g.height, R = std::hypot(g.radius, 0.5 * g.height);
+  else if (g.shape == "bowl") c.z() = 0.5 * g.depth, R = std::hypot(g.rim_radius, 0.5 * g.depth);  // the rim is farthest
+  else if (g.shape == "cymbal") c.z() = 0.5 * g.dome_height, R = std::hypot(g.radius, 0.5 * g.dome_height);
+  else R = 0;
+}
+
 // Everything about one object, filled in stage by stage.
 struct ObjectState {
   const SceneObject* spec = nullptr;
@@ -181,6 +197,7 @@ class Pipeline {
   SceneResult run() {
     const double t0 = wall_seconds();
     stage("inputs", [&] { resolve_inputs(); });
+    check_listeners_before_meshing();
     stage("meshes", [&] { for (auto& o : objects_) obtain_mesh(o); });
     validate_against_meshes();
     plan();
@@ -328,8 +345,34 @@ class Pipeline {
     for (int v = 0; v < o.surface.num_vertices(); ++v)
       if (used[size_t(v)]) lo = lo.cwiseMin(Eigen::Vector3d(o.surface.vertices.row(v))), hi = hi.cwiseMax(Eigen::Vector3d(o.surface.vertices.row(v)));
     o.center = 0.5 * (lo + hi);
+    o.bounding_radius = 0;
     for (int v = 0; v < o.surface.num_vertices(); ++v)
       if (used[size_t(v)]) o.bounding_radius = std::max(o.bounding_radius, (Eigen::Vector3d(o.surface.vertices.row(v)) - o.center).norm());
+  }
+
+  // Generated objects: the listener against the exact shape's sphere, before any meshing.
+  void check_listeners_before_meshing() {
+    for (auto& o : objects_) {
+      if (o.spec->from_artifacts() || o.spec->mesh.generator.empty()) continue;
+      generator_sphere(o.spec->mesh, o.center, o.bounding_radius);
+      check_listeners(o);
+    }
+  }
+
+  void check_listeners(const ObjectState& o) const {
+    for (size_t k = 0; k < scene_.listeners.size(); ++k) {
+      const Eigen::Vector3d x = o.spec->pose.to_body(scene_.listeners[k]);
+      const double d = (x - o.center).norm();
+      if (d > o.bounding_radius) continue;
+      const Eigen::Vector3d c = o.spec->pose.rotation * o.center + o.spec->pose.position;
+      char s[400];
+      std::snprintf(s, sizeof s,
+                    "the listener is inside object '%s''s map sphere (centre (%.4g, %.4g, %.4g) m, radius %.4g m): "
+                    "%.4g m from the centre",
+                    o.spec->name.c_str(), c.x(), c.y(), c.z(), o.bounding_radius, d);
+      fail("/listeners/" + std::to_string(k) + "/position", s,
+           "move the listener farther than " + fmt("%.4g", o.bounding_radius) + " m from that centre");
+    }
   }
 
   void validate_against_meshes() {
@@ -343,23 +386,9 @@ class Pipeline {
                  std::to_string(nv) + " vertices)",
              "give a 0-based vertex index below " + std::to_string(nv) + ", or a body-frame \"position\"");
     }
-    for (size_t k = 0; k < scene_.listeners.size(); ++k)
-      for (const auto& o : objects_) {
-        const bool maps = o.spec->from_artifacts() ? !o.spec->ffat.empty() : true;
-        if (!maps) continue;
-        const Eigen::Vector3d x = o.spec->pose.to_body(scene_.listeners[k]);
-        const double d = (x - o.center).norm();
-        if (d <= o.bounding_radius) {
-          const Eigen::Vector3d c = o.spec->pose.rotation * o.center + o.spec->pose.position;
-          char s[400];
-          std::snprintf(s, sizeof s,
-                        "the listener is inside object '%s''s map sphere (centre (%.4g, %.4g, %.4g) m, radius %.4g m): "
-                        "%.4g m from the centre",
-                        o.spec->name.c_str(), c.x(), c.y(), c.z(), o.bounding_radius, d);
-          fail(scene_.listeners.size() == 1 && k == 0 ? "/listeners/0/position" : "/listeners/" + std::to_string(k) + "/position",
-               s, "move the listener farther than " + fmt("%.4g", o.bounding_radius) + " m from that centre");
-        }
-      }
+    // The mesh's own sphere (the one FFAT maps are valid outside), for every object with maps.
+    for (const auto& o : objects_)
+      if (o.spec->from_artifacts() ? !o.spec->ffat.empty() : true) check_listeners(o);
   }
 
   // ---- the plan: what the cache holds and what must be computed ----

@@ -44,7 +44,7 @@ const char* const kScene = R"({
      "effects": {"nonlinear": "off", "transfer": "monopole", "band": [20, 6000], "max_modes": 30}}
   ],
   "impacts": [
-    {"object": "plate", "time": 0.02, "vertex": 10, "impulse": [0, 0, -0.004]},
+    {"object": "plate", "time": 0.02, "position": [0.01, -0.01, 0], "impulse": [0, 0, -0.004]},
     {"object": "plate", "time": 0.15, "position": [0.03, 0.02, 0], "speed": 1.5}
   ],
   "listeners": [{"position": [-0.2, -0.1, 0.3]}, {"position": [0.25, 0.1, 0.3]}]
