@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "modal/dual.h"
+#include "modal/midedge_director.h"
 
 namespace shellsound {
 
@@ -57,25 +58,6 @@ void second_form_edge_values(const Vec3<S> x[3], const Vec3<S> d[3], S s[3]) {
     const Vec3<S> e = x[(k + 2) % 3] - x[(k + 1) % 3];
     s[k] = 2.0 * dot(e, d[(k + 1) % 3] - d[(k + 2) % 3]);
   }
-}
-
-// Mid-edge director of edge k of triangle x (joining x_{k+1} -> x_{k+2}): the mean of this
-// face's normal and the flap face's (or this face's alone on a boundary), rotated about the
-// edge by φ. `sign` orients the rotation axis along the global edge direction so that both
-// triangles see the same director.
-template <class S>
-Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3<S>* flap, const S& phi,
-                         double sign, double rest_offset = 0.0) {
-  const Vec3<S>& a = x[(k + 1) % 3];
-  const Vec3<S>& b = x[(k + 2) % 3];
-  Vec3<S> m = n;
-  if (flap) {
-    const Vec3<S> n_flap = normalized(cross(a - b, *flap - b));
-    m = normalized(n + n_flap);
-  }
-  const Vec3<S> t = normalized(b - a) * sign;
-  const S angle = phi + rest_offset;
-  return m * cos_ad(angle) + cross(t, m) * sin_ad(angle);
 }
 
 }  // namespace

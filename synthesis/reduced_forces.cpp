@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "modal/dual.h"
+#include "modal/midedge_director.h"
 #include "modal/shell_energy.h"
 
 namespace shellsound {
@@ -23,21 +24,6 @@ namespace {
 // positions relative to the element's centroid (the energy is translation invariant; small
 // coordinates keep x̄ + u accurate for tiny u). The tests compare them with ShellEnergy.
 // ---------------------------------------------------------------------------------------------
-
-template <class S>
-Vec3<S> midedge_director(const Vec3<S> x[3], const Vec3<S>& n, int k, const Vec3<S>* flap, const S& phi,
-                         double sign, double rest_offset) {
-  const Vec3<S>& a = x[(k + 1) % 3];
-  const Vec3<S>& b = x[(k + 2) % 3];
-  Vec3<S> m = n;
-  if (flap) {
-    const Vec3<S> n_flap = normalized(cross(a - b, *flap - b));
-    m = normalized(n + n_flap);
-  }
-  const Vec3<S> t = normalized(b - a) * sign;
-  const S angle = phi + rest_offset;
-  return m * cos_ad(angle) + cross(t, m) * sin_ad(angle);
-}
 
 // Q(ε) = (1−ν) tr(M²) + ν (tr M)², M = ā⁻¹ B(ε), B = [[ε_1, (ε_0−ε_1−ε_2)/2], [·, ε_2]] (ShellEnergy).
 double edge_form(const double ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
