@@ -124,30 +124,18 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
   plan.mean_edge = edge_sum / double(topo.edges.size());
   plan.object_area = surface_area(object);
 
-  // Connected components (union-find over the triangles' vertices), each with its orientation.
-  std::vector<int> parent(size_t(object.num_vertices()));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int v) {
-    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
-    return v;
-  };
-  for (int t = 0; t < object.num_triangles(); ++t)
-    for (int i = 1; i < 3; ++i) parent[size_t(find(object.triangles(t, i)))] = find(object.triangles(t, 0));
-  std::unordered_map<int, int> component_of_root;
-  std::vector<double> component_volume;
+  // Connected components, each with its orientation (the sign of its enclosed volume).
+  int n_components = 0;
+  const std::vector<int> component = triangle_components(object, &n_components);
+  plan.component_triangles.assign(size_t(n_components), {});
+  std::vector<double> component_volume(size_t(n_components), 0.0);
   for (int t = 0; t < object.num_triangles(); ++t) {
-    const int root = find(object.triangles(t, 0));
-    auto it = component_of_root.find(root);
-    if (it == component_of_root.end()) {
-      it = component_of_root.emplace(root, int(plan.component_triangles.size())).first;
-      plan.component_triangles.emplace_back();
-      component_volume.push_back(0);
-    }
-    plan.component_triangles[size_t(it->second)].push_back(t);
+    const int c = component[size_t(t)];
+    plan.component_triangles[size_t(c)].push_back(t);
     const Eigen::Vector3d a = object.vertices.row(object.triangles(t, 0));
     const Eigen::Vector3d b = object.vertices.row(object.triangles(t, 1));
-    const Eigen::Vector3d c = object.vertices.row(object.triangles(t, 2));
-    component_volume[size_t(it->second)] += a.dot(b.cross(c)) / 6;
+    const Eigen::Vector3d d = object.vertices.row(object.triangles(t, 2));
+    component_volume[size_t(c)] += a.dot(b.cross(d)) / 6;
   }
   for (double v : component_volume) {
     plan.component_outward.push_back(v > 0);

@@ -60,27 +60,6 @@ double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
   return t > 0 ? t : std::numeric_limits<double>::infinity();
 }
 
-// Connected components of the triangles (through shared vertices).
-std::vector<int> triangle_components(const TriMesh& m, int* count) {
-  std::vector<int> parent(size_t(m.num_vertices()));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int v) {
-    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
-    return v;
-  };
-  for (int t = 0; t < m.num_triangles(); ++t)
-    for (int i = 1; i < 3; ++i) parent[size_t(find(m.triangles(t, i)))] = find(m.triangles(t, 0));
-  std::unordered_map<int, int> id;
-  std::vector<int> comp(size_t(m.num_triangles()));
-  for (int t = 0; t < m.num_triangles(); ++t) {
-    const int root = find(m.triangles(t, 0));
-    auto it = id.emplace(root, int(id.size())).first;
-    comp[size_t(t)] = it->second;
-  }
-  *count = int(id.size());
-  return comp;
-}
-
 // Whether x lies inside the closed triangles `tris` of m: parity of the crossings of a ray in a
 // direction chosen not to be aligned with mesh features.
 bool inside(const TriMesh& m, const std::vector<int>& tris, const Eigen::Vector3d& x) {

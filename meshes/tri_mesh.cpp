@@ -2,6 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <numeric>
+#include <unordered_map>
+#include <vector>
 #include <string>
 
 #include "common/error.h"
@@ -81,6 +84,26 @@ double signed_volume(const TriMesh& mesh) {
 double bounding_box_diagonal(const TriMesh& mesh) {
   if (mesh.num_vertices() == 0) return 0;
   return (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+}
+
+std::vector<int> triangle_components(const TriMesh& m, int* count) {
+  std::vector<int> parent(size_t(m.num_vertices()));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
+    return v;
+  };
+  for (int t = 0; t < m.num_triangles(); ++t)
+    for (int i = 1; i < 3; ++i) parent[size_t(find(m.triangles(t, i)))] = find(m.triangles(t, 0));
+  std::unordered_map<int, int> id;
+  std::vector<int> comp(size_t(m.num_triangles()));
+  for (int t = 0; t < m.num_triangles(); ++t) {
+    const int root = find(m.triangles(t, 0));
+    auto it = id.emplace(root, int(id.size())).first;
+    comp[size_t(t)] = it->second;
+  }
+  *count = int(id.size());
+  return comp;
 }
 
 }  // namespace shellsound

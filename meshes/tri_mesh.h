@@ -38,4 +38,8 @@ double surface_area(const TriMesh& mesh);
 double signed_volume(const TriMesh& mesh);
 double bounding_box_diagonal(const TriMesh& mesh);
 
+// The connected component of each triangle (through shared vertices), numbered in the order of
+// their first triangles; *count receives how many there are.
+std::vector<int> triangle_components(const TriMesh& mesh, int* count);
+
 }  // namespace shellsound
