@@ -18,6 +18,7 @@
 #include "common/log.h"
 #include "modal/modal_model.h"
 #include "synthesis/cubature.h"
+#include "synthesis/nonlinear_synthesis.h"
 #include "synthesis/reduced_forces.h"
 #include "benchmarks/bench_util.h"
 
@@ -106,11 +107,15 @@ int main(int argc, char** argv) {
   const double t_cub32 = time_per_call([&] { sink += cubature32->evaluate(q, &f32); }, budget);
   const double b_cub32 = best_seen;
   int rows = 0;
+  std::vector<int> used;
   {
     const ShellRemainderKernel kernel(model);
     for (int e : rule.elements)
-      for (int i = 0; i < 21; ++i) rows += kernel.element_dofs(e)[size_t(i)] >= 0;
+      for (int i = 0; i < 21; ++i)
+        if (kernel.element_dofs(e)[size_t(i)] >= 0) ++rows, used.push_back(kernel.element_dofs(e)[size_t(i)]);
   }
+  std::sort(used.begin(), used.end());
+  const long distinct = long(std::unique(used.begin(), used.end()) - used.begin());
   const double arena_mb = double(rows) * r * 8 / 1e6;
   const double rest_mb = double(C) * sizeof(ShellElementRest) / 1e6;
   std::printf("fastest batches: exact %.3f ms, cubature %.3f ms (float64), %.3f ms (float32): ratios %.1f x, %.1f x\n",
@@ -129,7 +134,30 @@ int main(int argc, char** argv) {
   std::printf("cubature data           %9.2f MB of U rows in float64 (%d rows x r), %.2f MB in float32, + %.2f MB "
               "rest data\n",
               arena_mb, rows, arena_mb / 2, rest_mb);
+  std::printf("                          %ld of the %d rows are distinct dofs (points sharing vertices or edges)\n",
+              distinct, rows);
   std::printf("float32 vs float64 rows: relative force difference %.2e\n", (f32 - fc).norm() / fc.norm());
   std::printf("force error at a pose of peak deflection h: %.4f (relative, vs exact)\n", (fc - fe).norm() / fe.norm());
+  // End to end: nonlinear synthesis (the two-pole recursion of every mode, the remainder, the
+  // listener sum) of a hit whose modal amplitudes are the pose above (peak deflection about h),
+  // 0.1 s at 44.1 kHz, float32 rows (the synthesis default) and float64 rows.
+  ModalOscillators osc;
+  osc.lambda = basis.eigenvalues;
+  osc.damping = (model.material.mass_damping + model.material.stiffness_damping * osc.lambda.array()).matrix();
+  osc.sample_rate = 44100;
+  ModalImpulse hit;
+  hit.modal = (osc.lambda.array().sqrt() * q.array()).matrix();
+  const Eigen::VectorXcd transfer = Eigen::VectorXcd::Ones(r);
+  const int samples = 4410;
+  for (const auto* rem : {cubature32.get(), cubature.get()}) {
+    const double t0 = cpu_seconds();
+    const auto res = synthesize_nonlinear(
+        osc, {hit}, transfer, samples,
+        [rem](const Eigen::VectorXd& x, Eigen::VectorXd* f) { return rem->evaluate(x, f); });
+    const double per_audio_second = (cpu_seconds() - t0) / (samples / 44100.0);
+    std::printf("nonlinear synthesis (%s rows): %.2f s of compute per second of audio (%d sub-step(s), V/E %.3f)\n",
+                rem == cubature32.get() ? "float32" : "float64", per_audio_second, res.substeps,
+                res.max_remainder_energy / res.input_energy);
+  }
   return sink == 12345.678 ? 1 : 0;  // keeps the evaluations from being optimized away
 }

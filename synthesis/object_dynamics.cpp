@@ -38,11 +38,12 @@ ObjectDynamics build_object_dynamics(const ModalModel& model, const acoustics::F
   d.transfer = listener_transfer(model, maps, options.transfer, options.sum, listener, options.air);
   for (const auto& imp : impacts) d.impulses.push_back(modal_impulse(model, imp.vertex, imp.impulse, imp.time));
   d.nonlinear_options = options.nonlinear_options;
-  if (options.cubature) attach_nonlinear_remainder(model, *options.cubature, d);
+  if (options.cubature) attach_nonlinear_remainder(model, *options.cubature, d, options.cubature_storage);
   return d;
 }
 
-void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rule, ObjectDynamics& d) {
+void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rule, ObjectDynamics& d,
+                                CubatureStorage storage) {
   int modes = 0;
   for (int j : rule.mode_index) modes += j >= 0;
   if (modes != model.num_modes())
@@ -52,7 +53,7 @@ void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rul
     throw InputError("the cubature rule's basis (" + std::to_string(rule.num_modes) +
                          " columns) is not the one this model rebuilds (" + std::to_string(basis.dimension()) + ")",
                      "retrain it: shellsound cubature ... --derivatives " + std::to_string(rule.derivative_source_modes));
-  std::shared_ptr<const ReducedRemainder> remainder = make_cubature_remainder(model, basis, rule);
+  std::shared_ptr<const ReducedRemainder> remainder = make_cubature_remainder(model, basis, rule, storage);
   d.remainder = [remainder](const Eigen::VectorXd& q, Eigen::VectorXd* force) { return remainder->evaluate(q, force); };
   d.remainder_owner = remainder;
   d.nonlinear = true;

@@ -23,6 +23,10 @@ struct ObjectDynamicsOptions {
   ListenerSum sum = ListenerSum::phase_correct;
   bool radiation_damping = true;  // add the maps' d_rad,i
   const CubatureRule* cubature = nullptr;  // nonlinear synthesis with this rule (already checked against the model)
+  // float32 rows by default: 2.6× faster at r = 200, C = 800, force within 1e-4 of float64
+  // (synthesis/reduced_forces.h, tests ReducedForces.Float32RowsStayCloseAndConsistent and
+  // NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
+  CubatureStorage cubature_storage = CubatureStorage::float32;
   AirProperties air;
   NonlinearSynthesisOptions nonlinear_options;
 };
@@ -52,8 +56,9 @@ ObjectDynamics build_object_dynamics(const ModalModel& model, const acoustics::F
                                      const std::vector<SceneImpact>& impacts, const ObjectDynamicsOptions& options);
 
 // Builds the reduced basis the rule was trained on (its first num_modes modes; the model must hold
-// exactly those) and sets d's remainder to the rule's cubature.
-void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rule, ObjectDynamics& d);
+// exactly those) and sets d's remainder to the rule's cubature, its rows stored as `storage`.
+void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rule, ObjectDynamics& d,
+                                CubatureStorage storage = CubatureStorage::float32);
 
 struct RenderStats {
   int modes = 0, modes_silent = 0, substeps = 1;  // modes: the modal model's; silent: of those, cannot ring

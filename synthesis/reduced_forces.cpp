@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <type_traits>
 
@@ -13,6 +14,7 @@
 #include "modal/dual.h"
 #include "modal/midedge_director.h"
 #include "modal/shell_energy.h"
+#include "synthesis/remainder_kernel.h"
 
 namespace shellsound {
 
@@ -36,26 +38,16 @@ double edge_form(const double ds[3], const Eigen::Matrix2d& abar_inv, double nu)
   return (1.0 - nu) * (m11 * m11 + 2.0 * (m12 * m21) + m22 * m22) + nu * tr * tr;
 }
 
-// Bending edge values ε_b(u) (forward, double) and the vector–Jacobian product
-// grad += J(u)ᵀ v (reverse), written out by hand: forward-mode duals of 21 variables cost about
-// 20 times the energy (10 µs per element here), this costs about 3 times.
-// Reverse rules used: y = c/|c| ⇒ c̄ = (ȳ − y (y·ȳ))/|c|;  z = a × b ⇒ ā = b × z̄, b̄ = z̄ × a;
-// d = m cos θ + (t × m) sin θ ⇒ m̄ = cos θ d̄ + (sin θ d̄) × t, t̄ = m × (sin θ d̄),
-// θ̄ = d̄·(−m sin θ + (t × m) cos θ).
-using V3 = Vec3<double>;
-inline V3 load3(const double* p) { return {p[0], p[1], p[2]}; }
-inline void add3(double* p, const V3& v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
-inline void sub3(double* p, const V3& v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
-inline V3 unit_backward(const V3& y, double length, const V3& ybar) { return (ybar - y * dot(y, ybar)) * (1.0 / length); }
-
-struct BendingTape {
-  V3 x[3], q[3], c, n, cf[3], nf[3], mm[3], m[3], t[3], d[3];
-  double lc, lf[3], lm[3], lt[3], C[3], S[3];
-};
+// The rest setup's bending pass and the element kernels are in synthesis/remainder_kernel.h
+// (bending_forward, bending_backward, element_remainder: one template for the scalar and the
+// packed kernel). Their reverse pass is written out by hand: forward-mode duals of 21 variables
+// cost about 20 times the energy (10 µs per element here), it costs about 3 times.
 
 // The straightforward forward pass, s_k = b(e_k, e_k) at x̄ + u; used at rest only, to fill
 // ShellBendingRest.
-void bending_forward_full(const ShellElementRest& r, const double* u, BendingTape& tp, double s[3]) {
+void bending_forward_full(const ShellElementRest& r, const double* u, BendingTapeT<double>& tp, double s[3]) {
+  using V3 = V3s<double>;
+  auto load3 = [](const double* p) { return V3{p[0], p[1], p[2]}; };
   for (int i = 0; i < 3; ++i) tp.x[i] = load3(r.x[i]) + load3(u + 3 * i);
   tp.c = cross(tp.x[1] - tp.x[0], tp.x[2] - tp.x[0]);
   tp.lc = std::sqrt(dot(tp.c, tp.c));
@@ -79,8 +71,8 @@ void bending_forward_full(const ShellElementRest& r, const double* u, BendingTap
     tp.t[k] = te * (1.0 / tp.lt[k]) * r.edge_sign[k];
     const double theta = u[18 + k] + r.rest_offset[k];
     tp.C[k] = std::cos(theta);
-    tp.S[k] = std::sin(theta);
-    tp.d[k] = tp.m[k] * tp.C[k] + cross(tp.t[k], tp.m[k]) * tp.S[k];
+    tp.S_[k] = std::sin(theta);
+    tp.d[k] = tp.m[k] * tp.C[k] + cross(tp.t[k], tp.m[k]) * tp.S_[k];
   }
   for (int k = 0; k < 3; ++k) {
     const V3 e = tp.x[(k + 2) % 3] - tp.x[(k + 1) % 3];
@@ -88,191 +80,10 @@ void bending_forward_full(const ShellElementRest& r, const double* u, BendingTap
   }
 }
 
-// y = v/|v| at v = v̄ + Δv, as Δy = y − ȳ without cancellation:
-//   Δy = Δv/|v| − ȳ (|v| − |v̄|)/|v|,  |v| − |v̄| = Δv·(2v̄ + Δv) / (|v| + |v̄|).
-inline V3 unit_delta(const V3& vbar, double lbar, const V3& ybar, const V3& dv, double& length) {
-  const V3 v = vbar + dv;
-  length = std::sqrt(dot(v, v));
-  const double d2 = dot(dv, vbar * 2.0 + dv);
-  return dv * (1.0 / length) - ybar * (d2 / (length * (length + lbar)));
-}
-
-// The bending edge values' change ε_k = s_k(x̄ + u) − s̄_k in perturbation form: every
-// intermediate is its rest value (ShellBendingRest) plus a perturbation computed from u alone
-// (bilinear products expanded, unit vectors by unit_delta, cos(ψ̄+φ) − cos ψ̄ = −2 sin(ψ̄+φ/2)
-// sin(φ/2)), so ε has relative, not absolute, roundoff: the remainder force keeps its slope 2 down
-// to deflections of 1e-8 h (with s(x̄+u) − s̄ the roundoff of the unit directors, ~1e-16 of an
-// edge length, was a floor near 1e-9 |Λq| at 1e-6 h). Also fills the tape for bending_backward.
-void bending_forward(const ShellElementRest& r, const double* u, BendingTape& tp, double eps[3]) {
-  const ShellBendingRest& b = r.bend;
-  V3 du[3], xbar[3];
-  for (int i = 0; i < 3; ++i) {
-    du[i] = load3(u + 3 * i);
-    xbar[i] = load3(r.x[i]);
-    tp.x[i] = xbar[i] + du[i];
-  }
-  const V3 E1 = xbar[1] - xbar[0], E2 = xbar[2] - xbar[0], dE1 = du[1] - du[0], dE2 = du[2] - du[0];
-  const V3 dc = cross(E1, dE2) + cross(dE1, E2) + cross(dE1, dE2);
-  const V3 cbar = load3(b.c), nbar = load3(b.n);
-  const V3 dn = unit_delta(cbar, b.lc, nbar, dc, tp.lc);
-  tp.c = cbar + dc;
-  tp.n = nbar + dn;
-  V3 dd[3];
-  for (int k = 0; k < 3; ++k) {
-    const int ia = (k + 1) % 3, ib = (k + 2) % 3;
-    const V3 mbar = load3(b.m[k]);
-    V3 dm;
-    if (r.has_flap[k]) {
-      const V3 dq = load3(u + 9 + 3 * k), qbar = load3(r.x[3 + k]);
-      tp.q[k] = qbar + dq;
-      // cf = (x_a − x_b) × (q − x_b).
-      const V3 P = xbar[ia] - xbar[ib], Q = qbar - xbar[ib], dP = du[ia] - du[ib], dQ = dq - du[ib];
-      const V3 dcf = cross(P, dQ) + cross(dP, Q) + cross(dP, dQ);
-      const V3 dnf = unit_delta(load3(b.cf[k]), b.lf[k], load3(b.nf[k]), dcf, tp.lf[k]);
-      tp.cf[k] = load3(b.cf[k]) + dcf;
-      tp.nf[k] = load3(b.nf[k]) + dnf;
-      const V3 dmm = dn + dnf;
-      tp.mm[k] = load3(b.mm[k]) + dmm;
-      dm = unit_delta(load3(b.mm[k]), b.lm[k], mbar, dmm, tp.lm[k]);
-    } else {
-      dm = dn;
-    }
-    tp.m[k] = mbar + dm;
-    // t = sign · te/|te|, te = x_b − x_a (its rest value is ē_k).
-    const V3 tbar = load3(b.t[k]);
-    const double sign = r.edge_sign[k];
-    const V3 dt = unit_delta(load3(r.ebar[k]), b.lt[k], tbar * sign, du[ib] - du[ia], tp.lt[k]) * sign;
-    tp.t[k] = tbar + dt;
-    // sin and cos of ψ̄ + φ/2 from those of ψ̄ (stored) and φ/2: one sincos per edge.
-    const double half = 0.5 * u[18 + k], sh = std::sin(half), ch = std::cos(half);
-    const double sm = b.S[k] * ch + b.C[k] * sh, cm = b.C[k] * ch - b.S[k] * sh;
-    const double dC = -2.0 * sm * sh, dS = 2.0 * cm * sh;
-    tp.C[k] = b.C[k] + dC;
-    tp.S[k] = b.S[k] + dS;
-    // d = m C + w S, w = t × m:  Δd = Δm C + m̄ ΔC + Δw S + w̄ ΔS.
-    const V3 dw = cross(dt, mbar) + cross(tbar, dm) + cross(dt, dm);
-    dd[k] = dm * tp.C[k] + mbar * dC + dw * tp.S[k] + load3(b.w[k]) * dS;
-    tp.d[k] = load3(b.d[k]) + dd[k];
-  }
-  // ε_k = 2 [Δe_k·(d̄_a − d̄_b) + e_k·(Δd_a − Δd_b)],  e_k = x_{k+2} − x_{k+1}, a = k+1, b = k+2.
-  for (int k = 0; k < 3; ++k) {
-    const int ia = (k + 1) % 3, ib = (k + 2) % 3;
-    const V3 de = du[ib] - du[ia];
-    const V3 e = load3(r.ebar[k]) + de;
-    eps[k] = 2.0 * (dot(de, load3(b.d[ia]) - load3(b.d[ib])) + dot(e, dd[ia] - dd[ib]));
-  }
-}
-
-// grad (21 slots) += J(u)ᵀ v.
-void bending_backward(const ShellElementRest& r, const BendingTape& tp, const double v[3], double* grad) {
-  V3 xb[3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, db[3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, nb(0, 0, 0);
-  for (int k = 0; k < 3; ++k) {
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    const V3 e = tp.x[b] - tp.x[a];
-    const V3 eb = (tp.d[a] - tp.d[b]) * (2.0 * v[k]);
-    xb[b] = xb[b] + eb;
-    xb[a] = xb[a] - eb;
-    db[a] = db[a] + e * (2.0 * v[k]);
-    db[b] = db[b] - e * (2.0 * v[k]);
-  }
-  for (int k = 0; k < 3; ++k) {
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    const V3& m = tp.m[k];
-    const V3& t = tp.t[k];
-    const V3 wb = db[k] * tp.S[k];  // adjoint of t × m
-    V3 mb = db[k] * tp.C[k] + cross(wb, t);
-    const V3 tb = cross(m, wb);
-    const V3 w = cross(t, m);
-    grad[18 + k] += dot(db[k], w * tp.C[k] - m * tp.S[k]);
-    // t = sign · te/|te|, te = x_b − x_a.
-    const V3 teb = unit_backward(t * r.edge_sign[k], tp.lt[k], tb * r.edge_sign[k]);
-    xb[b] = xb[b] + teb;
-    xb[a] = xb[a] - teb;
-    if (r.has_flap[k]) {
-      const V3 mmb = unit_backward(m, tp.lm[k], mb);
-      nb = nb + mmb;
-      const V3 cfb = unit_backward(tp.nf[k], tp.lf[k], mmb);
-      // cf = (x_a − x_b) × (q − x_b).
-      const V3 p = tp.x[a] - tp.x[b], s = tp.q[k] - tp.x[b];
-      const V3 pb = cross(s, cfb), sb = cross(cfb, p);
-      xb[a] = xb[a] + pb;
-      xb[b] = xb[b] - pb - sb;
-      add3(grad + 9 + 3 * k, sb);
-    } else {
-      nb = nb + mb;
-    }
-  }
-  // n = c/|c|, c = (x1 − x0) × (x2 − x0).
-  const V3 cb = unit_backward(tp.n, tp.lc, nb);
-  const V3 e1 = tp.x[1] - tp.x[0], e2 = tp.x[2] - tp.x[0];
-  const V3 e1b = cross(e2, cb), e2b = cross(cb, e1);
-  xb[1] = xb[1] + e1b;
-  xb[2] = xb[2] + e2b;
-  xb[0] = xb[0] - e1b - e2b;
-  for (int i = 0; i < 3; ++i) add3(grad + 3 * i, xb[i]);
-}
-
-void mat3_vec(const double P[3][3], const double v[3], double out[3]) {
-  for (int i = 0; i < 3; ++i) out[i] = P[i][0] * v[0] + P[i][1] * v[1] + P[i][2] * v[2];
-}
-double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
 }  // namespace
 
 double ShellRemainderKernel::remainder(const ShellElementRest& r, const double* u, double* rho) {
-  // ---- membrane, closed form: with D_k = u_{k+2} − u_{k+1} the edge's displacement,
-  // ε_k = ē_k·D_k + ½|D_k|² = lin_k + quad_k, so
-  //   W − ½uᵀKu = kĀ [(lin+quad)ᵀP(lin+quad) − linᵀP lin] = kĀ [2 linᵀP quad + quadᵀP quad],
-  //   ρ = 2kĀ Σ_k [(P ε)_k e_k − (P lin)_k ē_k] on u_{k+2} (minus on u_{k+1})
-  //     = 2kĀ Σ_k [(P quad)_k (ē_k + D_k) + (P lin)_k D_k]   (no cancellation for small u).
-  double D[3][3], lin[3], quad[3];
-  for (int k = 0; k < 3; ++k) {
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    for (int c = 0; c < 3; ++c) D[k][c] = u[3 * b + c] - u[3 * a + c];
-    lin[k] = r.ebar[k][0] * D[k][0] + r.ebar[k][1] * D[k][1] + r.ebar[k][2] * D[k][2];
-    quad[k] = 0.5 * (D[k][0] * D[k][0] + D[k][1] * D[k][1] + D[k][2] * D[k][2]);
-  }
-  double Plin[3], Pquad[3];
-  mat3_vec(r.P, lin, Plin);
-  mat3_vec(r.P, quad, Pquad);
-  double V = r.kA_membrane * (2.0 * dot3(lin, Pquad) + dot3(quad, Pquad));
-
-  // ---- bending: ε_b(u) with its Jacobian J(u) by forward differentiation, lin_b = J(0) u,
-  //   W − ½uᵀKu = kĀ (ε−lin)ᵀP(ε+lin),  ρ = 2kĀ [J(u)ᵀ P (ε−lin) + (J(u) − J(0))ᵀ P lin].
-  BendingTape tape;
-  double eps[3];
-  bending_forward(r, u, tape, eps);
-  double lin_b[3] = {0, 0, 0};
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 21; ++i) lin_b[k] += r.J0_bending[k][i] * u[i];
-  const double diff[3] = {eps[0] - lin_b[0], eps[1] - lin_b[1], eps[2] - lin_b[2]};
-  const double sum[3] = {eps[0] + lin_b[0], eps[1] + lin_b[1], eps[2] + lin_b[2]};
-  double Pdiff[3], Psum[3], Plin_b[3];
-  mat3_vec(r.P, diff, Pdiff);
-  mat3_vec(r.P, sum, Psum);
-  mat3_vec(r.P, lin_b, Plin_b);
-  V += r.kA_bending * dot3(diff, Psum);
-  if (!rho) return V;
-
-  for (int i = 0; i < 21; ++i) rho[i] = 0.0;
-  const double cm = 2.0 * r.kA_membrane;
-  for (int k = 0; k < 3; ++k) {
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    for (int c = 0; c < 3; ++c) {
-      const double v = cm * (Pquad[k] * (r.ebar[k][c] + D[k][c]) + Plin[k] * D[k][c]);
-      rho[3 * b + c] += v;
-      rho[3 * a + c] -= v;
-    }
-  }
-  // ρ_b = 2kĀ [J(u)ᵀ P ε − J(0)ᵀ P lin] (reverse pass for the first term).
-  const double cb = 2.0 * r.kA_bending;
-  double Peps[3];
-  mat3_vec(r.P, eps, Peps);
-  const double v[3] = {cb * Peps[0], cb * Peps[1], cb * Peps[2]};
-  bending_backward(r, tape, v, rho);
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 21; ++i) rho[i] -= cb * r.J0_bending[k][i] * Plin_b[k];
-  return V;
+  return element_remainder<false>(r, u, rho);
 }
 
 double ShellRemainderKernel::energy(const ShellElementRest& r, const double* u, double* g) {
@@ -283,9 +94,9 @@ double ShellRemainderKernel::energy(const ShellElementRest& r, const double* u, 
     for (int c = 0; c < 3; ++c) D[c] = u[3 * b + c] - u[3 * a + c], e[k][c] = r.ebar[k][c] + D[c];
     eps_m[k] = dot3(r.ebar[k], D) + 0.5 * dot3(D, D);
   }
-  BendingTape tape;
+  BendingTapeT<double> tape;
   double eps_b[3];
-  bending_forward(r, u, tape, eps_b);
+  bending_forward<false>(r, u, tape, eps_b);
   double Pm[3], Pb[3];
   mat3_vec(r.P, eps_m, Pm);
   mat3_vec(r.P, eps_b, Pb);
@@ -301,7 +112,7 @@ double ShellRemainderKernel::energy(const ShellElementRest& r, const double* u, 
     }
   }
   const double v[3] = {2.0 * r.kA_bending * Pb[0], 2.0 * r.kA_bending * Pb[1], 2.0 * r.kA_bending * Pb[2]};
-  bending_backward(r, tape, v, g);
+  bending_backward<false>(r, tape, v, g);
   return W;
 }
 
@@ -403,11 +214,11 @@ ShellRemainderKernel::ShellRemainderKernel(const ModalModel& model) {
     // Rest edge values by the same code at u = 0, so ε_b(0) = 0 exactly; then J(0).
     // The rest values of the bending pass's intermediates.
     const double zero[21] = {};
-    BendingTape tape;
+    BendingTapeT<double> tape;
     double s0[3];
     bending_forward_full(r, zero, tape, s0);
     ShellBendingRest& b = r.bend;
-    auto store = [](const V3& v, double* out) { out[0] = v.x, out[1] = v.y, out[2] = v.z; };
+    auto store = [](const V3s<double>& v, double* out) { out[0] = v.x, out[1] = v.y, out[2] = v.z; };
     store(tape.c, b.c);
     b.lc = tape.lc;
     store(tape.n, b.n);
@@ -426,17 +237,17 @@ ShellRemainderKernel::ShellRemainderKernel(const ModalModel& model) {
       b.lt[k] = tape.lt[k];
       store(tape.t[k], b.t[k]);
       b.C[k] = tape.C[k];
-      b.S[k] = tape.S[k];
+      b.S[k] = tape.S_[k];
       store(tape.d[k], b.d[k]);
       store(cross(tape.t[k], tape.m[k]), b.w[k]);
     }
     double eps0[3];
-    bending_forward(r, zero, tape, eps0);
+    bending_forward<false>(r, zero, tape, eps0);
     // J(0) row by row: row k = J(0)ᵀ e_k by the reverse pass.
     for (int k = 0; k < 3; ++k) {
       double v[3] = {0, 0, 0}, row[21] = {};
       v[k] = 1.0;
-      bending_backward(r, tape, v, row);
+      bending_backward<false>(r, tape, v, row);
       std::copy(row, row + 21, r.J0_bending[k]);
     }
   }
@@ -622,21 +433,122 @@ __attribute__((target("avx512f,avx512vl"))) void gather_avx512(const T* B, int n
   }
 }
 
-template <class T>
-__attribute__((target("avx512f,avx512vl"))) void scatter_avx512(const T* B, int n, int r, const double* c, double* f) {
-  for (int k = 0; k < r; k += 16) {
-    const int left = r - k;
-    const __mmask8 m0 = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1);
-    const __mmask8 m1 = left >= 16 ? __mmask8(0xff) : left > 8 ? __mmask8((1u << (left - 8)) - 1) : __mmask8(0);
-    __m512d f0 = _mm512_maskz_loadu_pd(m0, f + k), f1 = _mm512_maskz_loadu_pd(m1, f + k + 8);
+// f += Bᵀ c: 32 columns at a time in four independent accumulators, so that the 21-row sums
+// are not one chain of dependent FMAs (latency, not throughput, bounded the 16-column version).
+__attribute__((target("avx512f,avx512vl"))) void scatter_avx512(const double* B, int n, int r, const double* c, double* f) {
+  int k = 0;
+  for (; k + 32 <= r; k += 32) {
+    __m512d a0 = _mm512_loadu_pd(f + k), a1 = _mm512_loadu_pd(f + k + 8), a2 = _mm512_loadu_pd(f + k + 16),
+            a3 = _mm512_loadu_pd(f + k + 24);
     for (int j = 0; j < n; ++j) {
       const __m512d cj = _mm512_set1_pd(c[j]);
-      const T* b = B + size_t(j) * r + k;
-      f0 = _mm512_fmadd_pd(cj, load8(b, m0), f0);
-      if (m1) f1 = _mm512_fmadd_pd(cj, load8(b + 8, m1), f1);
+      const double* b = B + size_t(j) * r + k;
+      a0 = _mm512_fmadd_pd(cj, _mm512_loadu_pd(b), a0);
+      a1 = _mm512_fmadd_pd(cj, _mm512_loadu_pd(b + 8), a1);
+      a2 = _mm512_fmadd_pd(cj, _mm512_loadu_pd(b + 16), a2);
+      a3 = _mm512_fmadd_pd(cj, _mm512_loadu_pd(b + 24), a3);
     }
-    _mm512_mask_storeu_pd(f + k, m0, f0);
-    if (m1) _mm512_mask_storeu_pd(f + k + 8, m1, f1);
+    _mm512_storeu_pd(f + k, a0), _mm512_storeu_pd(f + k + 8, a1);
+    _mm512_storeu_pd(f + k + 16, a2), _mm512_storeu_pd(f + k + 24, a3);
+  }
+  for (; k < r; k += 8) {
+    const __mmask8 m = r - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (r - k)) - 1);
+    __m512d a = _mm512_maskz_loadu_pd(m, f + k);
+    for (int j = 0; j < n; ++j) a = _mm512_fmadd_pd(_mm512_set1_pd(c[j]), _mm512_maskz_loadu_pd(m, B + size_t(j) * r + k), a);
+    _mm512_mask_storeu_pd(f + k, m, a);
+  }
+}
+
+// float32 rows on AVX-512: the arithmetic in float too (16 lanes, no conversions in the inner
+// loops). Gather: u_j = Σ_k B_jk q̃_k with q̃ = float(q), four rows at a time, each row's 16 lane
+// sums added in double. Scatter: the point's Bᵀ c (21 terms per column) summed in float, then
+// added to f in double, so the long sum over points stays in double.
+__attribute__((target("avx512f,avx512vl,avx512dq"))) inline double sum16(__m512 a) {
+  return _mm512_reduce_add_pd(
+      _mm512_add_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(a)), _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1))));
+}
+// f[0..15] += a (masked by m), in double.
+__attribute__((target("avx512f,avx512vl,avx512dq"))) inline void add16(double* f, __m512 a, __mmask16 m) {
+  const __mmask8 m0 = __mmask8(m), m1 = __mmask8(m >> 8);
+  _mm512_mask_storeu_pd(f, m0, _mm512_add_pd(_mm512_maskz_loadu_pd(m0, f), _mm512_cvtps_pd(_mm512_castps512_ps256(a))));
+  if (m1)
+    _mm512_mask_storeu_pd(f + 8, m1,
+                          _mm512_add_pd(_mm512_maskz_loadu_pd(m1, f + 8), _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1))));
+}
+
+__attribute__((target("avx512f,avx512vl,avx512dq"))) void gather_avx512_f32(const float* B, int n, int r, const float* qf,
+                                                                          double* out) {
+  int j = 0;
+  // Seven rows at a time (an interior element's 21 rows in three passes): seven independent
+  // accumulators, one load of q per seven rows.
+  for (; j + 7 <= n; j += 7) {
+    const float* b = B + size_t(j) * r;
+    __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0;
+    for (int k = 0; k < r; k += 16) {
+      const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
+      const __m512 qv = _mm512_maskz_loadu_ps(m, qf + k);
+      a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + k), qv, a0);
+      a1 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + r + k), qv, a1);
+      a2 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 2 * size_t(r) + k), qv, a2);
+      a3 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 3 * size_t(r) + k), qv, a3);
+      a4 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 4 * size_t(r) + k), qv, a4);
+      a5 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 5 * size_t(r) + k), qv, a5);
+      a6 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 6 * size_t(r) + k), qv, a6);
+    }
+    out[j] = sum16(a0), out[j + 1] = sum16(a1), out[j + 2] = sum16(a2), out[j + 3] = sum16(a3);
+    out[j + 4] = sum16(a4), out[j + 5] = sum16(a5), out[j + 6] = sum16(a6);
+  }
+  for (; j + 4 <= n; j += 4) {
+    const float *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+    for (int k = 0; k < r; k += 16) {
+      const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
+      const __m512 qv = _mm512_maskz_loadu_ps(m, qf + k);
+      a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b0 + k), qv, a0);
+      a1 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b1 + k), qv, a1);
+      a2 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b2 + k), qv, a2);
+      a3 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b3 + k), qv, a3);
+    }
+    out[j] = sum16(a0), out[j + 1] = sum16(a1), out[j + 2] = sum16(a2), out[j + 3] = sum16(a3);
+  }
+  for (; j < n; ++j) {
+    const float* b = B + size_t(j) * r;
+    __m512 a = _mm512_setzero_ps();
+    for (int k = 0; k < r; k += 16) {
+      const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
+      a = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + k), _mm512_maskz_loadu_ps(m, qf + k), a);
+    }
+    out[j] = sum16(a);
+  }
+}
+
+__attribute__((target("avx512f,avx512vl,avx512dq"))) void scatter_avx512_f32(const float* B, int n, int r, const double* c,
+                                                                           double* f) {
+  __m512 cf[21];
+  for (int j = 0; j < n; ++j) cf[j] = _mm512_set1_ps(float(c[j]));
+  int k = 0;
+  for (; k + 64 <= r; k += 64) {
+    __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+    for (int j = 0; j < n; ++j) {
+      const float* b = B + size_t(j) * r + k;
+      a0 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b), a0);
+      a1 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b + 16), a1);
+      a2 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b + 32), a2);
+      a3 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b + 48), a3);
+    }
+    add16(f + k, a0, 0xffff), add16(f + k + 16, a1, 0xffff), add16(f + k + 32, a2, 0xffff), add16(f + k + 48, a3, 0xffff);
+  }
+  for (; k < r; k += 16) {  // the last columns: three accumulators over the rows, for the same reason
+    const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
+    __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0;
+    int j = 0;
+    for (; j + 3 <= n; j += 3) {
+      a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * r + k), a0);
+      a1 = _mm512_fmadd_ps(cf[j + 1], _mm512_maskz_loadu_ps(m, B + size_t(j + 1) * r + k), a1);
+      a2 = _mm512_fmadd_ps(cf[j + 2], _mm512_maskz_loadu_ps(m, B + size_t(j + 2) * r + k), a2);
+    }
+    for (; j < n; ++j) a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * r + k), a0);
+    add16(f + k, _mm512_add_ps(_mm512_add_ps(a0, a1), a2), m);
   }
 }
 
@@ -671,13 +583,77 @@ void gather_rows(const T* B, int n, int r, const double* q, double* out) {
   else if (kHaveAvx2) gather_avx2(B, n, r, q, out);
   else gather_scalar(B, n, r, q, out);
 }
+// A cubature point's gather: float rows on AVX-512 use float arithmetic, with qf = float(q).
+template <class T>
+void gather_point(const T* B, int n, int r, const double* q, const float* qf, double* out) {
+  if constexpr (std::is_same_v<T, float>)
+    if (kHaveAvx512) return gather_avx512_f32(B, n, r, qf, out);
+  gather_rows(B, n, r, q, out);
+}
 template <class T>
 void scatter_rows(const T* B, int n, int r, const double* c, double* f) {
-  if (kHaveAvx512) scatter_avx512(B, n, r, c, f);
+  if (kHaveAvx512) {
+    if constexpr (std::is_same_v<T, float>) scatter_avx512_f32(B, n, r, c, f);
+    else scatter_avx512(B, n, r, c, f);
+  }
   else if (kHaveAvx2) scatter_avx2(B, n, r, c, f);
   else scatter_scalar(B, n, r, c, f);
 }
 
+
+
+// ---------------------------------------------------------------------------------------------
+// Packed evaluation: elements with three flaps (all but the boundary's) go through the AVX-512
+// kernel eight at a time; the batch's rest data is the eight elements' fields side by side.
+// ---------------------------------------------------------------------------------------------
+bool has_all_flaps(const ShellElementRest& r) { return r.has_flap[0] && r.has_flap[1] && r.has_flap[2]; }
+
+}  // namespace
+
+// ElementRestT<F> is F fields, then has_flap, then ShellBendingRestT<F> (F fields only): both
+// runs of F are copied lane by lane.
+ElementRestT<Lane8> pack_rests(const ShellElementRest* const rests[8]) {
+  constexpr size_t head = offsetof(ShellElementRest, has_flap) / sizeof(double);
+  constexpr size_t tail = sizeof(ShellBendingRest) / sizeof(double);
+  static_assert(offsetof(ElementRestT<Lane8>, has_flap) == head * sizeof(Lane8), "rest layout");
+  static_assert(sizeof(ShellBendingRestT<Lane8>) == tail * sizeof(Lane8), "bending rest layout");
+  ElementRestT<Lane8> out;
+  for (int l = 0; l < 8; ++l) {
+    const double* src = &rests[l]->x[0][0];
+    Lane8* dst = &out.x[0][0];
+    for (size_t i = 0; i < head; ++i) dst[i].v[l] = src[i];
+    src = &rests[l]->bend.c[0];
+    dst = &out.bend.c[0];
+    for (size_t i = 0; i < tail; ++i) dst[i].v[l] = src[i];
+  }
+  for (int k = 0; k < 3; ++k) out.has_flap[k] = 1;
+  return out;
+}
+
+namespace {
+
+// The order in which to evaluate `elements` (batched ones first) and the batches' rest data:
+// positions 0 .. 8·packed.size() − 1 of `order` are the packed batches, in order.
+struct ElementBatches {
+  std::vector<int> order;
+  std::vector<ElementRestT<Lane8>> packed;
+};
+ElementBatches make_batches(const ShellRemainderKernel& kernel, const std::vector<int>& elements) {
+  ElementBatches b;
+  std::vector<int> full, rest;
+  for (size_t i = 0; i < elements.size(); ++i)
+    (has_all_flaps(kernel.rest(elements[i])) ? full : rest).push_back(int(i));
+  const size_t batched = full.size() / 8 * 8;
+  b.order.assign(full.begin(), full.begin() + std::ptrdiff_t(batched));
+  b.order.insert(b.order.end(), full.begin() + std::ptrdiff_t(batched), full.end());
+  b.order.insert(b.order.end(), rest.begin(), rest.end());
+  for (size_t i = 0; i < batched; i += 8) {
+    const ShellElementRest* eight[8];
+    for (int l = 0; l < 8; ++l) eight[l] = &kernel.rest(elements[size_t(b.order[i + size_t(l)])]);
+    b.packed.push_back(pack_rests(eight));
+  }
+  return b;
+}
 
 // ---------------------------------------------------------------------------------------------
 // The exact remainder: all elements, weight 1, through the full displacement u = U q.
@@ -689,6 +665,9 @@ class ExactRemainder final : public ReducedRemainder {
       throw InputError("reduced basis has " + std::to_string(U_.rows()) + " rows, the shell model has " +
                            std::to_string(kernel_.num_dofs()) + " dofs",
                        "build the basis with modal_basis() from the same modal model");
+    std::vector<int> all(size_t(kernel_.num_elements()));
+    for (int e = 0; e < kernel_.num_elements(); ++e) all[size_t(e)] = e;
+    batches_ = make_batches(kernel_, all);
   }
   int dimension() const override { return int(U_.cols()); }
   // u = U q and force = Uᵀ g with the same row kernels as the cubature (U row-major).
@@ -699,13 +678,31 @@ class ExactRemainder final : public ReducedRemainder {
     Eigen::VectorXd g;
     if (force) g = Eigen::VectorXd::Zero(n);
     double V = 0, ue[21], rho[21];
-    for (int e = 0; e < kernel_.num_elements(); ++e) {
+    size_t i = 0;
+    if (kHaveAvx512) {
+      alignas(64) Lane8 u8[21], rho8[21], V8;
+      for (size_t b = 0; b < batches_.packed.size(); ++b) {
+        for (int l = 0; l < 8; ++l) {
+          const std::array<int, 21>& dofs = kernel_.element_dofs(batches_.order[8 * b + size_t(l)]);
+          for (int j = 0; j < 21; ++j) u8[j].v[l] = u[dofs[size_t(j)]];  // all 21 slots used
+        }
+        V += packed_element_remainder(batches_.packed[b], u8, force ? rho8 : nullptr, &V8);
+        if (!force) continue;
+        for (int l = 0; l < 8; ++l) {
+          const std::array<int, 21>& dofs = kernel_.element_dofs(batches_.order[8 * b + size_t(l)]);
+          for (int j = 0; j < 21; ++j) g[dofs[size_t(j)]] += rho8[j].v[l];
+        }
+      }
+      i = 8 * batches_.packed.size();
+    }
+    for (; i < batches_.order.size(); ++i) {
+      const int e = batches_.order[i];
       const std::array<int, 21>& dofs = kernel_.element_dofs(e);
-      for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
+      for (int j = 0; j < 21; ++j) ue[j] = dofs[size_t(j)] >= 0 ? u[dofs[size_t(j)]] : 0.0;
       V += ShellRemainderKernel::remainder(kernel_.rest(e), ue, force ? rho : nullptr);
       if (force)
-        for (int i = 0; i < 21; ++i)
-          if (dofs[size_t(i)] >= 0) g[dofs[size_t(i)]] += rho[i];
+        for (int j = 0; j < 21; ++j)
+          if (dofs[size_t(j)] >= 0) g[dofs[size_t(j)]] += rho[j];
     }
     if (force) {
       force->setZero(r);
@@ -717,6 +714,7 @@ class ExactRemainder final : public ReducedRemainder {
  private:
   ShellRemainderKernel kernel_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> U_;
+  ElementBatches batches_;  // all elements (order[i] is an element index)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -753,6 +751,14 @@ class CubatureRemainder final : public ReducedRemainder {
         throw InputError("cubature rule: element " + std::to_string(e) + " is out of range (the model has " +
                              std::to_string(kernel.num_elements()) + " elements)",
                          "retrain it with `shellsound cubature` for this model");
+    }
+    // Points in batch order (synthesis/remainder_kernel.h): batches_.order[i] is a rule index.
+    batches_ = make_batches(kernel, rule.elements);
+    std::vector<int> elements(rule.elements.size());  // points_[i]'s element
+    for (size_t i = 0; i < batches_.order.size(); ++i) {
+      const size_t p = size_t(batches_.order[i]);
+      const int e = rule.elements[p];
+      elements[i] = e;
       if (!(rule.weights[p] >= 0) || !std::isfinite(rule.weights[p]))
         throw InputError("cubature rule: weight " + std::to_string(p) + " is negative or not finite",
                          "retrain it with `shellsound cubature`");
@@ -760,8 +766,8 @@ class CubatureRemainder final : public ReducedRemainder {
       pt.weight = rule.weights[p];
       pt.offset = total;
       const std::array<int, 21>& dofs = kernel.element_dofs(e);
-      for (int i = 0; i < 21; ++i)
-        if (dofs[size_t(i)] >= 0) pt.slots[pt.rows++] = i;
+      for (int slot = 0; slot < 21; ++slot)
+        if (dofs[size_t(slot)] >= 0) pt.slots[pt.rows++] = slot;
       total += (size_t(pt.rows) * size_t(r_) + stride_align - 1) / stride_align * stride_align;
       points_.push_back(pt);
       rest_.push_back(kernel.rest(e));
@@ -771,7 +777,7 @@ class CubatureRemainder final : public ReducedRemainder {
     const size_t mis = (reinterpret_cast<uintptr_t>(arena_storage_.data()) / sizeof(T)) % stride_align;
     arena_ = arena_storage_.data() + (mis ? stride_align - mis : 0);
     for (size_t p = 0; p < points_.size(); ++p) {
-      const std::array<int, 21>& dofs = kernel.element_dofs(rule.elements[p]);
+      const std::array<int, 21>& dofs = kernel.element_dofs(elements[p]);
       T* B = arena_ + points_[p].offset;
       for (int j = 0; j < points_[p].rows; ++j) {
         const int dof = dofs[size_t(points_[p].slots[j])];
@@ -783,16 +789,34 @@ class CubatureRemainder final : public ReducedRemainder {
   double evaluate(const Eigen::VectorXd& q, Eigen::VectorXd* force) const override {
     if (force) force->setZero(r_);
     double V = 0, rows[21], u[21], rho[21], c[21];
-    for (size_t p = 0; p < points_.size(); ++p) {
+    std::vector<float> qf;
+    if constexpr (std::is_same_v<T, float>) qf.assign(q.data(), q.data() + r_);
+    size_t p = 0;
+    if (kHaveAvx512) {
+      alignas(64) Lane8 u8[21], rho8[21], V8;
+      for (size_t b = 0; b < batches_.packed.size(); ++b) {
+        for (int l = 0; l < 8; ++l) {
+          const Point& pt = points_[8 * b + size_t(l)];
+          gather_point(arena_ + pt.offset, pt.rows, r_, q.data(), qf.data(), rows);  // 21 rows, slots 0..20
+          for (int j = 0; j < 21; ++j) u8[j].v[l] = rows[j];
+        }
+        packed_element_remainder(batches_.packed[b], u8, force ? rho8 : nullptr, &V8);
+        for (int l = 0; l < 8; ++l) V += points_[8 * b + size_t(l)].weight * V8.v[l];
+        if (!force) continue;
+        for (int l = 0; l < 8; ++l) {
+          const Point& pt = points_[8 * b + size_t(l)];
+          for (int j = 0; j < 21; ++j) c[j] = pt.weight * rho8[j].v[l];
+          scatter_rows(arena_ + pt.offset, pt.rows, r_, c, force->data());
+        }
+      }
+      p = 8 * batches_.packed.size();
+    }
+    for (; p < points_.size(); ++p) {
       const Point& pt = points_[p];
       const T* B = arena_ + pt.offset;
-      gather_rows(B, pt.rows, r_, q.data(), rows);
+      gather_point(B, pt.rows, r_, q.data(), qf.data(), rows);
       // Ask for the next point's rows now, so that memory works while the kernel computes.
-      if (p + 1 < points_.size()) {
-        const char* next = reinterpret_cast<const char*>(arena_ + points_[p + 1].offset);
-        const size_t bytes = size_t(points_[p + 1].rows) * size_t(r_) * sizeof(T);
-        for (size_t b = 0; b < bytes; b += 64) _mm_prefetch(next + b, _MM_HINT_T1);
-      }
+      if (p + 1 < points_.size()) prefetch_points(p + 1, 1);
       for (int i = 0; i < 21; ++i) u[i] = 0.0;
       for (int j = 0; j < pt.rows; ++j) u[pt.slots[j]] = rows[j];
       V += pt.weight * ShellRemainderKernel::remainder(rest_[p], u, force ? rho : nullptr);
@@ -810,8 +834,18 @@ class CubatureRemainder final : public ReducedRemainder {
     int slots[21];
     double weight = 0;
   };
+  // Points first .. first + count − 1 into L2 while the kernel computes.
+  void prefetch_points(size_t first, size_t count) const {
+    for (size_t p = first; p < std::min(first + count, points_.size()); ++p) {
+      const char* next = reinterpret_cast<const char*>(arena_ + points_[p].offset);
+      const size_t bytes = size_t(points_[p].rows) * size_t(r_) * sizeof(T);
+      for (size_t b = 0; b < bytes; b += 64) _mm_prefetch(next + b, _MM_HINT_T1);
+    }
+  }
+
   int r_;
-  std::vector<Point> points_;
+  std::vector<Point> points_;  // in batch order
+  ElementBatches batches_;
   std::vector<ShellElementRest> rest_;
   std::vector<T> arena_storage_;
   T* arena_ = nullptr;

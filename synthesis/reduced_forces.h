@@ -56,25 +56,36 @@ class ReducedRemainder {
 // Rest values of the bending pass's intermediates (face normal c/|c|, flap normals, mean
 // directions m, edge tangents t, directors d, t × m, cos and sin of ψ̄), so that the bending strain
 // is computed from their perturbations: ε_b(u) = s(x̄+u) − s̄ with no cancellation for small u.
-struct ShellBendingRest {
-  double c[3], lc, n[3];
-  double cf[3][3], lf[3], nf[3][3], mm[3][3], lm[3], m[3][3];
-  double lt[3], t[3][3], C[3], S[3], d[3][3], w[3][3];
+// F is double for one element, Lane8 for eight elements side by side (the packed kernel).
+template <class F>
+struct ShellBendingRestT {
+  F c[3], lc, n[3];
+  F cf[3][3], lf[3], nf[3][3], mm[3][3], lm[3], m[3][3];
+  F lt[3], t[3][3], C[3], S[3], d[3][3], w[3][3];
 };
 
 // One triangle element's rest data, laid out flat for the evaluation loops.
-struct ShellElementRest {
-  double x[6][3];           // rest positions: own vertices 0..2, flap vertices 3..5, relative to the centroid
-  double ebar[3][3];        // rest edges ē_k = x̄_{k+2} − x̄_{k+1}
-  double P[3][3];           // Q(ε) = εᵀ P ε
-  double kA_membrane;       // Eh/(2(1−ν²)) · Ā
-  double kA_bending;        // Eh³/(24(1−ν²)) · Ā
-  double edge_sign[3];      // orientation of edge k's rotation axis (ShellEnergy's convention)
-  double rest_offset[3];    // ψ̄_k: this face's rest normal's angle from the shared director
-  double J0_bending[3][21]; // ∂ε_b/∂u at rest
+template <class F>
+struct ElementRestT {
+  F x[6][3];           // rest positions: own vertices 0..2, flap vertices 3..5, relative to the centroid
+  F ebar[3][3];        // rest edges ē_k = x̄_{k+2} − x̄_{k+1}
+  F P[3][3];           // Q(ε) = εᵀ P ε
+  F kA_membrane;       // Eh/(2(1−ν²)) · Ā
+  F kA_bending;        // Eh³/(24(1−ν²)) · Ā
+  F edge_sign[3];      // orientation of edge k's rotation axis (ShellEnergy's convention)
+  F rest_offset[3];    // ψ̄_k: this face's rest normal's angle from the shared director
+  F J0_bending[3][21]; // ∂ε_b/∂u at rest
   int has_flap[3];
-  ShellBendingRest bend;
+  ShellBendingRestT<F> bend;
 };
+
+// Eight elements' values of one field, one AVX-512 register's worth.
+struct alignas(64) Lane8 {
+  double v[8];
+};
+
+using ShellBendingRest = ShellBendingRestT<double>;
+using ShellElementRest = ElementRestT<double>;
 
 // The per-element kernels of the remainder, with every element's rest data and q-space dofs.
 // Validated against ShellEnergy::element_energy / element_gradient in the tests.
@@ -127,18 +138,24 @@ struct CubatureRule {
 };
 
 // How the cubature points' rows of U are stored. float32 rounds each entry to float (relative
-// error ≤ 2⁻²⁴ ≈ 6e-8) and halves the memory streamed per evaluation; every operation is still in
-// double, and gather and scatter use the same rounded rows, so the force stays the exact gradient
-// of the (slightly perturbed) potential and still vanishes to second order. The remainder force
-// sums element forces that largely cancel, which amplifies the rounding: measured 1e-5 relative
-// to the float64 force on the default can (r = 200), bounded by 1e-4 in the tests — three orders
-// below the cubature error itself.
+// error ≤ 2⁻²⁴ ≈ 6e-8) and halves the memory streamed per evaluation (13.4 MB instead of 26.8 MB
+// at r = 200, C = 800). On AVX-512 CPUs the gather and each point's scatter then run in float
+// arithmetic too (16 lanes, no conversions; each point's sums are added into the force in double);
+// elsewhere the arithmetic stays double. The remainder force sums element forces that largely
+// cancel, which amplifies the rounding: measured 3.7e-5 relative to the float64 force on the
+// default can (r = 200), bounded by 1e-4 in the tests (also against the float64 potential's
+// gradient), three orders below the cubature error itself; the energy of a hard hit drifts as
+// with float64 rows (test NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
 enum class CubatureStorage { float64, float32 };
 
 // Σ_{e in rule} w_e (...) with the per-point data laid out contiguously: for each point, its
 // rows of U (only the used slots, each r values, row-major) in one arena, in point order, and
-// the rest data (ShellElementRest, about 1.5 KB) in a parallel array. One pass streams the
-// arena once: gather u_e = U_e q, kernel, scatter force += w U_eᵀ ρ while U_e is still in L1/L2.
+// the rest data (ShellElementRest, about 1.5 KB) in a parallel array. The points are ordered in
+// batches of eight interior elements (three flaps), whose rest data is also packed lane by lane
+// for the AVX-512 kernel (synthesis/remainder_kernel.h); boundary elements and the last few go
+// one by one. One pass streams the arena once: per batch, gather u_e = U_e q for its eight
+// points, one packed kernel call, scatter force += w U_eᵀ ρ while those rows are still in L2
+// (8 × 21 × r values: 134 KB in float32 at r = 200).
 // Throws InputError when the rule was trained for another basis.
 std::unique_ptr<ReducedRemainder> make_cubature_remainder(const ModalModel& model, const ReducedBasis& basis,
                                                           const CubatureRule& rule,

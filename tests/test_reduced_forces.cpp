@@ -12,6 +12,7 @@
 #include "modal/shell_energy.h"
 #include "modal/shell_modes.h"
 #include "synthesis/reduced_forces.h"
+#include "synthesis/remainder_kernel.h"
 
 namespace shellsound {
 namespace {
@@ -42,6 +43,51 @@ Eigen::VectorXd pose(const ReducedBasis& b, int num_vertices, double peak, unsig
   double m = 0;
   for (int v = 0; v < num_vertices; ++v) m = std::max(m, u.segment<3>(3 * v).norm());
   return q * (peak / m);
+}
+
+// The AVX-512 kernel (eight elements per call) computes what the scalar one does, lane by lane,
+// in the Taylor branch of its sincos (half-angles ≤ 1/2) and in the libm one.
+TEST(ReducedForces, PackedKernelMatchesScalar) {
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512vl"))
+    GTEST_SKIP() << "no AVX-512 on this CPU: the packed kernel is not used";
+  const ModalModel& model = small_can();
+  const ShellRemainderKernel kernel(model);
+  std::vector<int> interior;
+  for (int e = 0; e < kernel.num_elements(); ++e) {
+    const ShellElementRest& r = kernel.rest(e);
+    if (r.has_flap[0] && r.has_flap[1] && r.has_flap[2]) interior.push_back(e);
+  }
+  ASSERT_GE(interior.size(), 64u);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  const double h = model.material.thickness;
+  double worst = 0;
+  for (size_t b = 0; b + 8 <= 64; b += 8) {
+    const ShellElementRest* eight[8];
+    alignas(64) Lane8 u8[21], rho8[21], V8;
+    double u[8][21];
+    const double angle = b < 32 ? 0.2 : 1.5;  // half-angles 0.1 (Taylor) or 0.75 (libm)
+    for (int l = 0; l < 8; ++l) {
+      eight[l] = &kernel.rest(interior[b + size_t(l)]);
+      for (int i = 0; i < 21; ++i) u8[i].v[l] = u[l][i] = normal(rng) * (i < 18 ? 2 * h : angle);
+    }
+    const ElementRestT<Lane8> packed = pack_rests(eight);
+    const double sum = packed_element_remainder(packed, u8, rho8, &V8);
+    double V_total = 0;
+    for (int l = 0; l < 8; ++l) {
+      double rho[21];
+      const double V = ShellRemainderKernel::remainder(*eight[l], u[l], rho);
+      V_total += V;
+      double scale = 0;
+      for (int i = 0; i < 21; ++i) scale = std::max(scale, std::abs(rho[i]));
+      for (int i = 0; i < 21; ++i) worst = std::max(worst, std::abs(rho8[i].v[l] - rho[i]) / scale);
+      EXPECT_NEAR(V8.v[l], V, 1e-12 * std::abs(V)) << "batch " << b << " lane " << l;
+    }
+    EXPECT_NEAR(sum, V_total, 1e-12 * std::abs(V_total));
+  }
+  std::printf("packed vs scalar kernel: largest force difference %.1e of the element's largest entry\n", worst);
+  EXPECT_LE(worst, 1e-12);
 }
 
 TEST(ReducedForces, ElementKernelMatchesShellEnergy) {
@@ -165,10 +211,11 @@ TEST(ReducedForces, CubatureWithAllElementsAtWeightOneIsExact) {
 }
 
 TEST(ReducedForces, Float32RowsStayCloseAndConsistent) {
-  // Rows of U rounded to float (relative 2⁻²⁴ per entry): the force moves by far less than any
-  // cubature error (the remainder sums element forces that largely cancel, which amplifies the
-  // rounding about a hundredfold, hence 1e-4 and not 1e-7), and it is still the exact gradient of
-  // its own potential because gather and scatter use the same rounded rows.
+  // Rows of U rounded to float (relative 2⁻²⁴ per entry), and on AVX-512 the gather and the
+  // per-point scatter in float arithmetic too: the force moves by far less than any cubature error
+  // (the remainder sums element forces that largely cancel, which amplifies the rounding about a
+  // thousandfold, hence 1e-4 and not 1e-7), and it is the gradient of the float64 potential to
+  // the same 1e-4 (central differences of that potential, which are good to about 1e-9 here).
   const ModalModel& model = small_can();
   const ReducedBasis basis = modal_basis(model, 0);
   CubatureRule all;
@@ -182,15 +229,16 @@ TEST(ReducedForces, Float32RowsStayCloseAndConsistent) {
     const double V = f32->evaluate(q, &b);
     EXPECT_LE((a - b).norm(), 1e-4 * a.norm()) << "peak " << peak << " h";
     EXPECT_GT((a - b).norm(), 0.0) << "float32 storage did not round anything";
+    EXPECT_NEAR(V, f64->evaluate(q, nullptr), 1e-5 * V) << "peak " << peak << " h";
     const double delta = 1e-4 * q.norm();
     double err = 0;
     for (int i = 0; i < q.size(); ++i) {
       Eigen::VectorXd qp = q, qm = q;
       qp[i] += delta;
       qm[i] -= delta;
-      err = std::max(err, std::abs((f32->evaluate(qp, nullptr) - f32->evaluate(qm, nullptr)) / (2 * delta) - b[i]));
+      err = std::max(err, std::abs((f64->evaluate(qp, nullptr) - f64->evaluate(qm, nullptr)) / (2 * delta) - b[i]));
     }
-    EXPECT_LE(err, 1e-6 * b.cwiseAbs().maxCoeff()) << "peak " << peak << " h";
+    EXPECT_LE(err, 1e-4 * b.cwiseAbs().maxCoeff()) << "peak " << peak << " h";
     EXPECT_GT(V, 0.0);
   }
   // Second-order vanishing survives the rounding: ρ(ũ) is O(|ũ|²) for any ũ.
