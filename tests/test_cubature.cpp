@@ -17,6 +17,7 @@
 #include "meshes/generators.h"
 #include "modal/shell_modes.h"
 #include "synthesis/cubature.h"
+#include "tests/small_can_modes.h"
 
 namespace shellsound {
 namespace {
@@ -25,17 +26,7 @@ namespace fs = std::filesystem;
 
 // A can of about 1200 triangles, 12 modes (the bending–stretching coupling of a curved shell).
 const ModalModel& small_can() {
-  static const ModalModel model = [] {
-    MeshSize size;
-    size.triangles = 1200;
-    const TriMesh mesh = make_can(0.04, 0.08, size);
-    Material steel = load_material("steel");
-    steel.thickness = 5e-4;
-    ShellModesOptions opt;
-    opt.solve.num_modes = 12;
-    opt.solve.progress = false;
-    return compute_shell_modes(mesh, steel, false, opt);
-  }();
+  static const ModalModel model = testing_helpers::small_can_modes(1200, 12);
   return model;
 }
 

@@ -13,23 +13,14 @@
 #include "modal/shell_modes.h"
 #include "synthesis/reduced_forces.h"
 #include "synthesis/remainder_kernel.h"
+#include "tests/small_can_modes.h"
 
 namespace shellsound {
 namespace {
 
 // A small can (open top, crease at the bottom, boundary edges at the rim) and 12 modes.
 const ModalModel& small_can() {
-  static const ModalModel model = [] {
-    MeshSize size;
-    size.triangles = 600;
-    const TriMesh mesh = make_can(0.04, 0.08, size);
-    Material steel = load_material("steel");
-    steel.thickness = 5e-4;
-    ShellModesOptions opt;
-    opt.solve.num_modes = 12;
-    opt.solve.progress = false;
-    return compute_shell_modes(mesh, steel, false, opt);
-  }();
+  static const ModalModel model = testing_helpers::small_can_modes(600, 12);
   return model;
 }
 

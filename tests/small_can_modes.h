@@ -1,0 +1,23 @@
+#pragma once
+// The small steel can of the nonlinear-shell tests: radius 0.04 m, height 0.08 m, open top,
+// wall 0.5 mm (the bending–stretching coupling of a curved shell, boundary edges at the rim, a
+// crease at the bottom), meshed with about `triangles` triangles, its first `modes` elastic modes.
+#include "meshes/generators.h"
+#include "modal/material.h"
+#include "modal/shell_modes.h"
+
+namespace shellsound::testing_helpers {
+
+inline ModalModel small_can_modes(int triangles, int modes) {
+  MeshSize size;
+  size.triangles = triangles;
+  const TriMesh mesh = make_can(0.04, 0.08, size);
+  Material steel = load_material("steel");
+  steel.thickness = 5e-4;
+  ShellModesOptions opt;
+  opt.solve.num_modes = modes;
+  opt.solve.progress = false;
+  return compute_shell_modes(mesh, steel, false, opt);
+}
+
+}  // namespace shellsound::testing_helpers
