@@ -5,7 +5,8 @@
 // stable, period error (ωh)²/12):
 //   M a_{n+1} + C v_{n+1} + ∇W(q_{n+1}) = 0,   C = α M + β K̄ (K̄ the stiffness at rest),
 //   a_{n+1} = 4/h² (q_{n+1} − q_n) − 4/h v_n − a_n,   v_{n+1} = v_n + h/2 (a_n + a_{n+1}),
-// solved by Newton on (4/h² M + 2/h C + ∇²W(q_{n+1})) δq = −residual, CHOLMOD LDLᵀ each iteration.
+// solved by Newton on (4/h² M + 2/h C + ∇²W) δq = −residual, CHOLMOD LDLᵀ, the tangent re-assembled
+// only when Newton stops contracting fast with the one it has.
 // The edge angles carry no mass: their rows are the static equilibrium ∂W/∂φ = 0.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -21,11 +22,13 @@ struct FullOrderOptions {
   double mass_damping = 0, stiffness_damping = 0;  // α (1/s), β (s)
   double newton_tolerance = 1e-9;                   // on ‖δq‖ / max(‖q‖, tiny)
   int max_newton_iterations = 25;
+  bool reuse_tangent = true;  // keep the factorized tangent while Newton contracts 4× per iteration
 };
 
 struct FullOrderResult {
   long steps = 0;
   int max_newton_iterations_used = 0;
+  long newton_iterations = 0, tangents = 0;  // in all; tangents: Hessian assemblies and factorizations
   double energy_start = 0, energy_end = 0;  // ½ vᵀMv + W(q), undamped check
   double seconds = 0;
 };

@@ -77,9 +77,20 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
       }
       res.input_energy += linear_energy(q, q_prev).sum() + remainder(q, nullptr) - before;
     }
+    // The quasi-static coordinates at step k solved at the current dynamic coordinates, not lagged:
+    // from the previous step's solution, fixed-point sweeps q_d ← −r_d(q)/λ_d (the stationarity of
+    // ½ Σ λ q² + V over q_d; each sweep contracts by |∂r_d/∂q_d|/λ_d, O(|q|) small). The lagged
+    // value alone (no sweep) is the solution at q^{k-1}; the reduced force on the dynamic coordinates
+    // is a small difference of large terms (on the plate the locked quartic stiffness is 17 times the
+    // condensed one), so that lag of one step, a phase error 2ωτ = 0.11 rad in q_d, dissipated 70 % of the
+    // energy in four periods and halved the backbone's shift (README, backbone).
+    for (int sweep = 0; sweep < opt.quasi_static_sweeps && !statics.empty(); ++sweep) {
+      remainder(q, &force);
+      for (int i : statics) q[i] = -force[i] / osc.lambda[i];
+    }
     const double V = remainder(q, &force);
     q_next = (a * q.array() + b * q_prev.array() - cf * force.array()).matrix();
-    for (int i : statics) q_next[i] = -force[i] / osc.lambda[i];
+    for (int i : statics) q_next[i] = -force[i] / osc.lambda[i];  // the next step's first guess
     if (k % substeps == 0) {
       const long long n = k / substeps;
       // Symmetric quadrature y_k = (q^{k+1}/ε − ε q^{k-1}) / (2 sin θ): exact for a free damped

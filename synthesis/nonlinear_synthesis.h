@@ -30,11 +30,16 @@ struct NonlinearSynthesisOptions {
   int max_substeps = 16;
   double energy_tolerance = 0.02;
   bool record_energy = false;     // keep E at every output sample
-  // Coordinates held quasi-statically, λ_i q_i = −r_i(q) (lagged one step), instead of integrated:
+  // Coordinates held quasi-statically, λ_i q_i = −r_i(q) at every step, instead of integrated:
   // the stiff augmentation vectors (modal derivatives, 20–100 kHz), whose audio-rate recursion
   // would get their slow, forced response wrong (the scheme's static gain is (2/3)(cos θ − cos 2θ)
   // / (2 − 2cos θ), not 1, once θ = ωτ is not small). They are silent and take no impulse.
   std::vector<bool> quasi_static;
+  // Fixed-point sweeps per step that solve them at the current dynamic coordinates (each one more
+  // remainder evaluation), from the previous step's solution. 1 converges them to about 1e-4 of
+  // the backbone's shift on the plate (+5.774 % against +5.776 % at 2 and 3 sweeps, w/h = 1);
+  // 0 lags them one step, which dissipates energy (70 % in four periods there): tests only.
+  int quasi_static_sweeps = 1;
   // More listeners: the same motion heard through these transfers as well (one channel each,
   // in NonlinearSynthesisResult::extra_samples), so the integration runs once for all of them.
   std::vector<Eigen::VectorXcd> extra_transfers;

@@ -196,7 +196,9 @@ TEST(NonlinearShell, NotExcitedMeansNotExcited) {
 }
 
 // Undamped, peak deflection above h (remainder energy >= 5 % of the total): E = Σ ½ω²|q̂|² + V
-// drifts <= 0.5 % over 10⁵ steps, with the exact remainder and with a cubature rule.
+// drifts <= 0.5 % over 10⁵ steps, with the exact remainder and with a cubature rule, its rows in
+// float64 and in float32 (float arithmetic on AVX-512: its force is not an exact gradient, so the
+// drift is checked, not assumed); the float32 signal starts within 1e-4 of the float64 one.
 TEST(NonlinearShell, EnergyOverOneHundredThousandStepsExactAndCubature) {
   const Fixture& f = fixture();
   const ModalModel& m = f.model;
@@ -208,20 +210,34 @@ TEST(NonlinearShell, EnergyOverOneHundredThousandStepsExactAndCubature) {
   co.progress = false;
   const CubatureRule rule = train_cubature(m, f.basis, co);
   const auto cub = make_cubature_remainder(m, f.basis, rule);
+  const auto cub32 = make_cubature_remainder(m, f.basis, rule, CubatureStorage::float32);
   NonlinearSynthesisOptions opt;
   opt.record_energy = true;
   const std::vector<ModalImpulse> imp = {strike(m, 1.5 * m.material.thickness)};
-  for (int which = 0; which < 2; ++which) {
-    const ReducedRemainder& rem = which == 0 ? *f.exact : *cub;
+  std::vector<double> signal64;
+  for (int which = 0; which < 3; ++which) {
+    const ReducedRemainder& rem = which == 0 ? *f.exact : which == 1 ? *cub : *cub32;
     const double t0 = wall_seconds();
     const auto r = synthesize_nonlinear(o, imp, c, 100000, as_function(rem), opt);
     double drift = 0;
     for (double e : r.energy) drift = std::max(drift, std::abs(e / r.energy[1] - 1));
     std::printf("%s (%d points): V/E %.3f, energy drift %.2e over 1e5 steps, %d sub-step(s), %.1f s\n",
-                which == 0 ? "exact" : "cubature", which == 0 ? m.mesh.num_triangles() : rule.num_points(),
-                r.max_remainder_energy / r.input_energy, drift, r.substeps, wall_seconds() - t0);
+                which == 0 ? "exact" : which == 1 ? "cubature" : "cubature, float32 rows",
+                which == 0 ? m.mesh.num_triangles() : rule.num_points(), r.max_remainder_energy / r.input_energy, drift,
+                r.substeps, wall_seconds() - t0);
     EXPECT_GE(r.max_remainder_energy, 0.05 * r.input_energy);
     EXPECT_LE(drift, 5e-3);
+    if (which == 1) signal64 = r.samples;
+    if (which == 2) {
+      // Over the first 1000 samples (five periods of the fundamental). Later the two drift apart
+      // as any perturbation does in this undamped 8-mode system at w/h = 1.5 (measured: 6e-6 at
+      // 1000 samples, 2e-4 at 10⁴, O(1) at 3·10⁴), which the energy check above covers.
+      double d2 = 0, n2 = 0;
+      for (size_t i = 0; i < 1000; ++i)
+        d2 += (r.samples[i] - signal64[i]) * (r.samples[i] - signal64[i]), n2 += signal64[i] * signal64[i];
+      std::printf("float32 rows vs float64: relative L2 difference over 1000 samples %.2e\n", std::sqrt(d2 / n2));
+      EXPECT_LE(std::sqrt(d2 / n2), 1e-4);
+    }
   }
 }
 
@@ -256,7 +272,12 @@ TEST(NonlinearShell, HardHitGlidesInPitchLinearDoesNot) {
 // The locking the backbone study shows, end to end: the same hard hit (w/h = 1) through a cubature
 // trained on modes alone glides far above the linear pitch; through a cubature trained on modes +
 // modal derivatives (held quasi-statically), the pitch stays within 1 % of linear, as the
-// full-order model's does (`shellsound validate backbone`: its shift is below 0.1 % here).
+// full-order model's does (measured for this strike, the same initial velocity in the full space,
+// damped, 44.1 kHz steps: 221.330 Hz, −0.006 %). The strike excites all 8 modes, so the
+// derivatives are those of all 8: with those of the first 4 only, the products of modes 4–7 stay
+// locked and the fundamental rises +1.72 % with the exact remainder (+2.03 % through the cubature;
+// the derivative coordinates lagged one step hid this, at +0.2 %, by dissipating energy);
+// with all 8, +0.009 % exact, +0.046 % through the cubature.
 TEST(NonlinearShell, ModalDerivativesRemoveTheLockingEndToEnd) {
   const Fixture& f = fixture();
   const ModalModel& m = f.model;
@@ -266,7 +287,7 @@ TEST(NonlinearShell, ModalDerivativesRemoveTheLockingEndToEnd) {
   co.max_points = 300;
   co.progress = false;
   double pitch[2];
-  for (int derivatives : {0, 4}) {
+  for (int derivatives : {0, 8}) {
     const ReducedBasis basis = cubature_basis(m, 0, derivatives);
     CubatureRule rule = train_cubature(m, basis, co);
     rule.derivative_source_modes = derivatives;

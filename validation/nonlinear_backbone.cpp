@@ -80,6 +80,7 @@ std::vector<BackbonePoint> backbone_study(const ModalModel& model, const Backbon
     NonlinearSynthesisOptions nso;
     nso.substeps = opt.substeps;
     nso.max_substeps = std::max(16, 4 * opt.substeps);
+    nso.quasi_static_sweeps = opt.quasi_static_sweeps;
     if (opt.quasi_static_augmentation)
       for (int j : basis.mode_index) nso.quasi_static.push_back(j < 0);
     const auto red = synthesize_nonlinear(osc, {imp}, c, n_red, rem, nso).samples;
@@ -120,7 +121,8 @@ std::string run_backbone_report() {
       "# Backbone: the fundamental's frequency shift against amplitude\n\n"
       "f(A)/f(A→0) − 1 in %, undamped, from the fundamental's velocity alone; full order: the same shell energy "
       "in the full space (implicit Newmark, 80 steps per period, its own small-amplitude frequency as reference); "
-      "reduced: 8 modes at 44.1 kHz, alone or with the modal derivatives of the first 4 held quasi-statically.\n";
+      "reduced: 8 modes at 44.1 kHz, alone or with the modal derivatives of the first 4 held quasi-statically "
+      "(solved at every step; and, for comparison, lagged one step, the scheme before 2026-12-15).\n";
   for (const Case& c : cases) {
     Material steel = load_material("steel");
     steel.thickness = c.thickness;
@@ -135,15 +137,19 @@ std::string run_backbone_report() {
     aug.full_steps_per_period = 0;
     aug.derivative_source_modes = 4;
     const auto with = backbone_study(model, aug);
+    BackboneOptions lagged = aug;
+    lagged.quasi_static_sweeps = 0;
+    const auto lag = backbone_study(model, lagged);
     char line[400];
     std::snprintf(line, sizeof line,
                   "\n## %s (%d triangles), fundamental %.3f Hz\n\n| w/h | full order | reduced, 8 modes | reduced, 8 modes "
-                  "+ derivatives | full-order time (s) |\n|---|---|---|---|---|\n",
+                  "+ derivatives | + derivatives, lagged | full-order time (s) |\n|---|---|---|---|---|---|\n",
                   c.name, c.mesh.num_triangles(), std::sqrt(model.eigenvalues[0]) / (2 * M_PI));
     md += line;
     for (size_t k = 0; k < ref.size(); ++k) {
-      std::snprintf(line, sizeof line, "| %.2f | %+.3f | %+.3f | %+.3f | %.0f |\n", ref[k].deflection_over_h,
-                    100 * ref[k].full_shift, 100 * ref[k].reduced_shift, 100 * with[k].reduced_shift, ref[k].full_seconds);
+      std::snprintf(line, sizeof line, "| %.2f | %+.3f | %+.3f | %+.3f | %+.3f | %.0f |\n", ref[k].deflection_over_h,
+                    100 * ref[k].full_shift, 100 * ref[k].reduced_shift, 100 * with[k].reduced_shift,
+                    100 * lag[k].reduced_shift, ref[k].full_seconds);
       md += line;
     }
   }

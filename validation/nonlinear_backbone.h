@@ -25,13 +25,15 @@ struct BackboneOptions {
   int derivative_source_modes = 0;  // > 0: augment the basis with modal derivatives of these modes
   int substeps = 1;                 // reduced model: sub-steps per 44.1 kHz sample
   bool quasi_static_augmentation = true;  // derivative coordinates held quasi-statically
+  int quasi_static_sweeps = 1;            // per step (NonlinearSynthesisOptions; 0: lagged one step)
 };
 
 // model: a shell model with the mid-edge energy (the basis is all its modes).
 std::vector<BackbonePoint> backbone_study(const ModalModel& model, const BackboneOptions& options = {});
 
-// `shellsound validate backbone`: a small steel can (about 360 triangles, 0.5 mm, 8 modes), the
-// full-order reference against the reduced model on its modes and on modes + derivatives; Markdown.
+// `shellsound validate backbone`: a small steel can (about 360 triangles, 0.5 mm, 8 modes) and a
+// free plate (about 300 triangles, 1 mm), the full-order reference against the reduced model on
+// its modes and on modes + derivatives (solved at every step, and lagged one step); Markdown.
 std::string run_backbone_report();
 
 }  // namespace shellsound
