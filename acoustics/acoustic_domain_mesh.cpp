@@ -93,12 +93,16 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
   require(object.triangles.minCoeff() >= 0 && object.triangles.maxCoeff() < object.num_vertices(),
           who + "the object's triangles index vertices out of range", "repair the mesh (0-based indices)");
   const EdgeTopology topo = build_edge_topology(object);  // throws InputError when non-manifold
-  require(topo.num_boundary_edges == 0,
+  if (spec.open_screen)
+    require(topo.num_boundary_edges > 0, who + "open_screen was asked for a closed surface",
+            "mesh the air around a closed surface without open_screen");
+  require(spec.open_screen || topo.num_boundary_edges == 0,
           who + "the object surface is open (" + std::to_string(topo.num_boundary_edges) +
               " boundary edges); the generic path meshes the air around a closed surface",
-          "close the surface (a solid's or closed shell's outer surface), or use the concentric-shell path "
-          "(--mesh-path shells) that handles open thin shells");
+          "close the surface (a solid's or closed shell's outer surface), or mesh an open thin shell as a "
+          "two-sided screen (AcousticDomainSpec::open_screen, what `shellsound transfer` does for open shells)");
   for (const auto& e : topo.edges) {
+    if (e.tri[1] < 0) continue;  // a free edge of an open screen
     // Both triangles of a closed, consistently oriented surface traverse a shared edge in
     // opposite directions.
     auto forward = [&](int t, int local) {
@@ -138,8 +142,8 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
     component_volume[size_t(c)] += a.dot(b.cross(d)) / 6;
   }
   for (double v : component_volume) {
-    plan.component_outward.push_back(v > 0);
-    plan.object_volume += std::abs(v);
+    plan.component_outward.push_back(spec.open_screen || v > 0);  // a screen has no inside
+    plan.object_volume += spec.open_screen ? 0.0 : std::abs(v);
   }
 
   const double R_pml = spec.pml_inner_radius, R_ext = spec.outer_radius;
@@ -262,6 +266,99 @@ struct CoordKeyHash {
 };
 CoordKey coord_key(const Eigen::Vector3d& x) { return {x.x(), x.y(), x.z()}; }
 
+// The screen's cut. Every tetrahedron stands on the object's triangles from one side: the side
+// its fourth vertex is on, against the triangle's normal (b − a) × (d − a). Around each object
+// vertex off the free edges, the tetrahedra fall into two groups joined through faces that are
+// not object triangles (a union-find over them); the − group gets a copy of the vertex. On the
+// free edges the fluid goes round the edge and the vertex stays one. Throws NumericalError when
+// the groups are not two, or an object triangle has all three vertices on the free edges (it
+// would stay an inner face: split it first).
+void split_screen(const TriMesh& object, TetDomainMesh& out) {
+  const EdgeTopology topo = build_edge_topology(object);
+  std::vector<char> on_free_edge(size_t(object.num_vertices()), 0);
+  for (const auto& e : topo.edges)
+    if (e.tri[1] < 0) on_free_edge[size_t(e.v0)] = on_free_edge[size_t(e.v1)] = 1;
+  // Object triangle of each face key; the tetrahedra on its + side.
+  std::unordered_map<FaceKey, int, FaceKeyHash> object_face;
+  for (int f = 0; f < object.num_triangles(); ++f) {
+    const int a = object.triangles(f, 0), b = object.triangles(f, 1), d = object.triangles(f, 2);
+    if (on_free_edge[size_t(a)] && on_free_edge[size_t(b)] && on_free_edge[size_t(d)])
+      throw NumericalError("open screen: triangle " + std::to_string(f) +
+                           " has all three vertices on the free edge, so the cut cannot separate its two sides");
+    object_face[sorted_key(out.object_vertex[size_t(a)], out.object_vertex[size_t(b)], out.object_vertex[size_t(d)])] = f;
+  }
+  const Eigen::Index n_tets = out.tetrahedra.rows();
+  // Tetrahedra around each cut vertex (mesh index), and the vertex's object index.
+  std::unordered_map<int, int> object_of_mesh_vertex;
+  for (int v = 0; v < object.num_vertices(); ++v)
+    if (out.object_vertex[size_t(v)] >= 0 && !on_free_edge[size_t(v)]) object_of_mesh_vertex[out.object_vertex[size_t(v)]] = v;
+  std::unordered_map<int, std::vector<int>> tets_at;
+  for (Eigen::Index t = 0; t < n_tets; ++t)
+    for (int i = 0; i < 4; ++i)
+      if (object_of_mesh_vertex.count(out.tetrahedra(t, i))) tets_at[out.tetrahedra(t, i)].push_back(int(t));
+  out.object_vertex_minus = out.object_vertex;
+  std::vector<double> xyz(out.vertices.data(), out.vertices.data() + out.vertices.size());
+  struct Replacement {
+    int tet, corner, vertex;
+  };
+  std::vector<Replacement> replacements;  // applied after all vertices are analysed on the original indices
+  for (auto& [vertex, tets] : tets_at) {
+    const int v_object = object_of_mesh_vertex.at(vertex);
+    // Union-find over this vertex's tetrahedra through their shared faces at the vertex that are
+    // not object triangles; the object triangles at the vertex tell each tetrahedron's side.
+    std::vector<int> parent(tets.size()), side(tets.size(), 0);  // side: +1, −1, 0 (not on the cut)
+    for (size_t i = 0; i < tets.size(); ++i) parent[i] = int(i);
+    auto find = [&](int i) {
+      while (parent[size_t(i)] != i) i = parent[size_t(i)] = parent[size_t(parent[size_t(i)])];
+      return i;
+    };
+    std::unordered_map<FaceKey, int, FaceKeyHash> first_with_face;
+    for (size_t i = 0; i < tets.size(); ++i) {
+      const int t = tets[i];
+      for (int skip = 0; skip < 4; ++skip) {
+        if (out.tetrahedra(t, skip) == vertex) continue;  // faces at the vertex only
+        int v[3], k = 0;
+        for (int j = 0; j < 4; ++j)
+          if (j != skip) v[k++] = out.tetrahedra(t, j);
+        const FaceKey key = sorted_key(v[0], v[1], v[2]);
+        const auto cut = object_face.find(key);
+        if (cut != object_face.end()) {
+          const int f = cut->second;
+          const Eigen::Vector3d xa = object.vertices.row(object.triangles(f, 0));
+          const Eigen::Vector3d xb = object.vertices.row(object.triangles(f, 1));
+          const Eigen::Vector3d xd = object.vertices.row(object.triangles(f, 2));
+          const Eigen::Vector3d apex = out.vertices.row(out.tetrahedra(t, skip));
+          side[i] = (xb - xa).cross(xd - xa).dot(apex - xa) > 0 ? 1 : -1;
+          continue;
+        }
+        const auto [it, inserted] = first_with_face.emplace(key, int(i));
+        if (!inserted) parent[size_t(find(int(i)))] = find(it->second);
+      }
+    }
+    std::unordered_map<int, int> root_side;  // root -> +1 / −1
+    bool consistent = true;
+    for (size_t i = 0; i < tets.size(); ++i) {
+      if (!side[i]) continue;
+      const auto [it, inserted] = root_side.emplace(find(int(i)), side[i]);
+      if (!inserted && it->second != side[i]) consistent = false;
+    }
+    std::unordered_set<int> roots;
+    for (size_t i = 0; i < tets.size(); ++i) roots.insert(find(int(i)));
+    if (!consistent || roots.size() != 2 || root_side.size() != 2)
+      throw NumericalError("open screen: the tetrahedra around object vertex " + std::to_string(v_object) +
+                           " are not cut in two by the surface (" + std::to_string(roots.size()) + " groups)");
+    const int copy = int(xyz.size() / 3);
+    for (int k = 0; k < 3; ++k) xyz.push_back(out.vertices(vertex, k));
+    for (size_t i = 0; i < tets.size(); ++i)
+      if (root_side.at(find(int(i))) < 0)
+        for (int j = 0; j < 4; ++j)
+          if (out.tetrahedra(tets[i], j) == vertex) replacements.push_back({tets[i], j, copy});
+    out.object_vertex_minus[size_t(v_object)] = copy;
+  }
+  for (const Replacement& r : replacements) out.tetrahedra(r.tet, r.corner) = r.vertex;
+  out.vertices = Eigen::Map<const RowMatrixX3d>(xyz.data(), Eigen::Index(xyz.size() / 3), 3);
+}
+
 }  // namespace
 
 long long estimate_tet_count(const TriMesh& object, const AcousticDomainSpec& spec) {
@@ -331,10 +428,14 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
       // and the PML shell.
       namespace geo = gmsh::model::geo;
       std::vector<int> air_loops{geo::addSurfaceLoop(pml_sphere)};
-      for (int s : object_surfaces) air_loops.push_back(geo::addSurfaceLoop({s}));
+      if (!spec.open_screen)
+        for (int s : object_surfaces) air_loops.push_back(geo::addSurfaceLoop({s}));
       const int air = geo::addVolume(air_loops);
       const int pml = geo::addVolume({geo::addSurfaceLoop(outer_sphere), air_loops[0]});
       geo::synchronize();
+      // A screen lies inside the air: its triangles are embedded, so that the tetrahedra stand on
+      // them from both sides.
+      if (spec.open_screen) gmsh::model::mesh::embed(2, object_surfaces, 3, air);
 
       // Size field: h_near on the object growing linearly to h_far (Distance + Threshold),
       // h_pml in the PML (Ball), the minimum of the two. Sizes are scaled so that the mean
@@ -492,9 +593,13 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
     else if (!(det > 0)) throw NumericalError("gmsh made a flat tetrahedron (" + std::to_string(t) + ") in the acoustic domain");
   }
 
+  if (spec.open_screen) split_screen(object, out);
+
   // Boundary faces, normals out of the air: the object's triangles reversed (when the object is
-  // outward oriented), the outer sphere's pointing away from the centre.
-  const Eigen::Index n_object = object.num_triangles(), n_outer = Eigen::Index(outer_triangles.size() / 3);
+  // outward oriented; a screen's + side), a screen's − side as given, the outer sphere's pointing
+  // away from the centre.
+  const Eigen::Index n_object = object.num_triangles() * (spec.open_screen ? 2 : 1);
+  const Eigen::Index n_outer = Eigen::Index(outer_triangles.size() / 3);
   out.boundary_triangles.resize(n_object + n_outer, 3);
   out.boundary_tag.assign(size_t(n_object), 1);
   out.boundary_tag.resize(size_t(n_object + n_outer), 2);
@@ -505,6 +610,9 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
       const int d = out.object_vertex[size_t(object.triangles(f, 2))];
       if (plan.component_outward[c]) out.boundary_triangles.row(f) << a, d, b;
       else out.boundary_triangles.row(f) << a, b, d;
+      if (spec.open_screen)
+        out.boundary_triangles.row(object.num_triangles() + f) << out.object_vertex_minus[size_t(object.triangles(f, 0))],
+            out.object_vertex_minus[size_t(object.triangles(f, 1))], out.object_vertex_minus[size_t(object.triangles(f, 2))];
     }
   for (Eigen::Index f = 0; f < n_outer; ++f) {
     int a = outer[size_t(3 * f)], b = outer[size_t(3 * f + 1)], d = outer[size_t(3 * f + 2)];

@@ -1,8 +1,8 @@
 #pragma once
 // The generic acoustic domain mesh: tetrahedra filling the air between ANY closed object surface
-// and a sphere of radius R_ext, with a conforming spherical interface at R_pml, so that the
-// Helmholtz + PML solver (reference/formulas.md §3) sees the physical air (r < R_pml) and the PML
-// shell (R_pml < r < R_ext) as two clean regions.
+// (or around an open one, a two-sided screen) and a sphere of radius R_ext, with a conforming
+// spherical interface at R_pml, so that the Helmholtz + PML solver (reference/formulas.md §3) sees
+// the physical air (r < R_pml) and the PML shell (R_pml < r < R_ext) as two clean regions.
 //
 // The object's triangles are kept exactly as given (they become the domain's boundary faces one
 // to one, so the Neumann data ρ ω² (φ·n) of the modal model maps onto them without
@@ -27,6 +27,10 @@ struct AcousticDomainSpec {
   double surface_size_factor = 1.0;   // element size on the object relative to the far size; <1 refines near the object
   double min_size = 0;                // optional floor (0 = object's own mean edge length / 2)
   int pml_layers = 0;                 // 0: size from h; else at least this many element layers across the PML
+  // An open object (a thin shell with free edges) as a two-sided screen: its triangles embedded
+  // in the air, the air's vertices on them duplicated but along the free edges, so that each
+  // triangle becomes two boundary faces (one per side) and the pressure may jump across it.
+  bool open_screen = false;
 };
 
 struct TetDomainMesh {
@@ -42,6 +46,10 @@ struct TetDomainMesh {
   // boundary triangle k (boundary_tag == 1, the first object.num_triangles() rows) is input
   // triangle k with two vertices swapped.
   std::vector<int> object_vertex;
+  // Open screens: the object's boundary triangle k is its + side (the side its normal points
+  // to); row object.num_triangles() + k is its − side, on the duplicated vertices
+  // (object_vertex_minus[v], = object_vertex[v] on the free edges).
+  std::vector<int> object_vertex_minus;
   double h_far = 0, h_near = 0, h_pml = 0;  // the sizes the field asked for (m)
   double mesh_seconds = 0;
 };
@@ -49,8 +57,8 @@ struct TetDomainMesh {
 // Builds the mesh. Throws InputError for an inconsistent spec (non-positive wavelength or sizes,
 // R_pml inside the object's bounding sphere, R_ext <= R_pml, a PML thinner than one element, a
 // job estimated above 5e7 tetrahedra) or an object surface that is empty, non-manifold or open
-// (open thin shells go through the concentric-shell path). Throws NumericalError when gmsh fails
-// to tetrahedralize or had to change the object's triangles.
+// (unless spec.open_screen, for which it must be open and consistently oriented). Throws
+// NumericalError when gmsh fails to tetrahedralize or had to change the object's triangles.
 TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSpec& spec);
 
 // Unknowns of a P2 (Lagrange) field on the mesh: vertices + edges.

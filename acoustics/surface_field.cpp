@@ -113,4 +113,11 @@ double SurfaceLocator::normal_component(const RowMatrixX3d& field, const Eigen::
   return weight_[size_t(h.triangle)] * phi.dot(normals_[size_t(h.triangle)]);
 }
 
+Eigen::Vector3d SurfaceLocator::value(const RowMatrixX3d& field, const Eigen::Vector3d& x) const {
+  const Hit h = closest(x);
+  Eigen::Vector3d phi = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) phi += h.barycentric[k] * field.row(mesh_.triangles(h.triangle, k)).transpose();
+  return phi;
+}
+
 }  // namespace shellsound::acoustics

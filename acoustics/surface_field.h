@@ -24,6 +24,8 @@ class SurfaceLocator {
   const Eigen::Vector3d& normal(int triangle) const { return normals_[size_t(triangle)]; }
   // w_t φ(x)·n at the closest point, for a vertex field φ [N,3].
   double normal_component(const RowMatrixX3d& field, const Eigen::Vector3d& x) const;
+  // φ(x) at the closest point (barycentric interpolation of the vertex field; no weight).
+  Eigen::Vector3d value(const RowMatrixX3d& field, const Eigen::Vector3d& x) const;
 
  private:
   std::array<long long, 3> cell_of(const Eigen::Vector3d& x) const;

@@ -112,7 +112,8 @@ Radiator make_radiator(const TriMesh& surface) {
   double spread = 0;
   for (int v = 0; v < surface.num_vertices(); ++v)
     if (used[size_t(v)]) spread = std::max(spread, std::abs((surface.vertices.row(v).transpose() - r.center).norm() - mean));
-  if (spread <= 5e-3 * mean) r.sphere_radius = mean;
+  r.open_screen = build_edge_topology(surface).num_boundary_edges > 0;
+  if (spread <= 5e-3 * mean && !r.open_screen) r.sphere_radius = mean;
   return r;
 }
 
@@ -435,6 +436,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     spec.pml_layers = P.generic_pml_layers;
     // Near the object fields vary on the object's scale: refine there (graded away from it).
     spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_simplex);
+    spec.open_screen = radiator.open_screen;
     const TetDomainMesh mesh = make_acoustic_domain(radiator.surface, spec);
     solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, simplex_degree, options.solver);
   }
@@ -548,7 +550,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
-    << to_string(o.solver) << '|' << o.terms << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
+    << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
 }
 
@@ -592,23 +594,30 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       throw InputError(modes_path + ": mode " + std::to_string(i) + " has NaN or infinite entries in /modes/shapes",
                        "recompute the modal model");
   }
-  // What radiates (checked before anything is written): the closed surface itself, or an open shell's thickened two-sided surrogate
-  // carrying the mid-surface displacements.
+  // What radiates (checked before anything is written): the closed surface itself; an open
+  // shell's mid-surface as a two-sided screen (each face sees φ·n with its own normal); or its
+  // thickened surrogate carrying the mid-surface displacements.
+  if (!model.closed && build_edge_topology(model.mesh).num_boundary_edges == 0)
+    throw InputError(modes_path + ": the model says the shell is open (/mesh closed = false), but its surface is closed",
+                     "fix the flag (a closed surface radiates from its outside only), or give the open shell's mesh");
+  const bool use_surrogate = !model.closed && options.open_shell_surrogate;
   ThickenedShell surrogate;
   double surrogate_t = 0;
-  if (!model.closed) {
+  if (use_surrogate) {
     const double t = surrogate_t = options.surrogate_thickness > 0 ? options.surrogate_thickness
                                                      : 0.02 * make_radiator(model.mesh).bounding_radius;
     surrogate = thicken_open_shell(model.mesh, t);
     spdlog::warn("transfer: open shell: both faces radiate through a surrogate {:.3g} mm thick ({} triangles); "
-                 "its thickness study does not converge yet, so these maps are not validated (README)",
+                 "its error is O(t^0.8) (+3 % at 2 % of the radius on the oscillating disk, README)",
                  t * 1e3, surrogate.surface.num_triangles());
+  } else if (!model.closed) {
+    spdlog::info("transfer: open shell: both faces radiate, the mid-surface meshed as a two-sided screen");
   }
-  const TriMesh& surface = model.closed ? model.mesh : surrogate.surface;
+  const TriMesh& surface = use_surrogate ? surrogate.surface : model.mesh;
   const Radiator radiator = make_radiator(surface);
-  const SurfaceLocator locator(surface, model.closed ? std::vector<double>() : surrogate.flux_scale);
+  const SurfaceLocator locator(surface, use_surrogate ? surrogate.flux_scale : std::vector<double>());
   auto shape_on_surface = [&](int i) {
-    if (model.closed) return model.shapes[size_t(i)];
+    if (!use_surrogate) return model.shapes[size_t(i)];
     RowMatrixX3d s(surface.num_vertices(), 3);
     for (int v = 0; v < surface.num_vertices(); ++v)
       s.row(v) = model.shapes[size_t(i)].row(surrogate.source_vertex[size_t(v)]);
@@ -678,10 +687,16 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       shapes.push_back(std::make_shared<const RowMatrixX3d>(shape_on_surface(i)));
       const RowMatrixX3d* shape = shapes.back().get();
       const double w = std::sqrt(model.eigenvalues[i]);
-      // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions).
-      data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
-        return cplx(rho * w * w * locator.normal_component(*shape, x));
-      });
+      // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions); on a screen
+      // n is the face's own normal (opposite on its two sides), elsewhere the surface's.
+      if (radiator.open_screen)
+        data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+          return cplx(rho * w * w * locator.value(*shape, x).dot(n));
+        });
+      else
+        data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+          return cplx(rho * w * w * locator.normal_component(*shape, x));
+        });
       vtu.emplace_back();
       if (!options.vtu_dir.empty() &&
           (options.vtu_modes.empty() ||
@@ -734,7 +749,8 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   maps.provenance["solver"] = to_string(options.solver);
   maps.provenance["pml_profile"] = to_string(options.preset.pml_profile);
   maps.provenance["mpi_ranks"] = std::to_string(size);
-  if (!model.closed) maps.provenance["open_shell_surrogate_thickness"] = std::to_string(surrogate_t);
+  if (use_surrogate) maps.provenance["open_shell_surrogate_thickness"] = std::to_string(surrogate_t);
+  else if (!model.closed) maps.provenance["open_shell"] = "two-sided screen";
   for (int i = 0; i < r; ++i) {
     FfatModeMap map;
     double damping = 0;

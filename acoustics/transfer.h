@@ -71,7 +71,10 @@ struct TransferOptions {
   std::vector<int> vtu_modes;  // modes to write (empty with vtu_dir: all)
   unsigned seed = 12345;       // held-out directions
   int terms = 0;               // FFAT terms M: 0 chooses per mode by the fit residual
-  double surrogate_thickness = 0;  // open shells: the two-sided surrogate's thickness (m); 0: 2 % of the bounding radius
+  // Open shells radiate from both faces: as a two-sided screen (the default; validated on the
+  // oscillating disk, README), or through the thickened surrogate (open_shell_surrogate.h).
+  bool open_shell_surrogate = false;
+  double surrogate_thickness = 0;  // the surrogate's thickness (m); 0: 2 % of the bounding radius
   int stop_after = 0;          // stop (output not written, sidecar kept) after this many new solves; 0: never
 };
 
@@ -82,9 +85,12 @@ struct Radiator {
   double bounding_radius = 0;
   // Shells path: the surface is a sphere of this radius about center (0: not sphere-like).
   double sphere_radius = 0;
+  // An open surface (free edges): the generic path meshes it as a two-sided screen
+  // (acoustic_domain_mesh.h), whose two faces see ∂p/∂n_body = g(x, ±n).
+  bool open_screen = false;
 };
-// Bounding sphere (box centre, farthest vertex) and sphere-likeness (all vertices within 0.5 %
-// of their mean radius).
+// Bounding sphere (box centre, farthest vertex), sphere-likeness (closed, all vertices within
+// 0.5 % of their mean radius), open_screen (the surface has free edges).
 Radiator make_radiator(const TriMesh& surface);
 
 // The outgoing spherical-wave expansion of a solved field beyond a sphere R_s (see transfer.cpp).

@@ -321,9 +321,10 @@ void add_info_command(CLI::App& app, std::string& path) {
 // ---- shellsound transfer obj.modes.h5 -o obj.ffat.h5 ----
 struct TransferArgs {
   std::string modes_path, out_path, preset = "standard", mesh_path = "auto", solver = "zmumps", vtu_dir;
-  std::string pml_profile = "bermudez";
+  std::string pml_profile = "bermudez", open_shell = "screen";
   std::vector<int> vtu_modes;
   int terms = 0, stop_after = 0;
+  double surrogate_thickness = 0;
 };
 
 void add_transfer_command(CLI::App& app, TransferArgs& t) {
@@ -341,6 +342,11 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
   cmd->add_option("--vtu-modes", t.vtu_modes, "with --vtu: only these modes (default all)");
   cmd->add_option("--stop-after", t.stop_after,
                   "stop after this many newly solved modes, keeping them in OUT.partial/ for a rerun to reuse");
+  cmd->add_option("--open-shell", t.open_shell,
+                  "open shells: screen (two-sided, the default) | surrogate (thickened, for comparison)")
+      ->capture_default_str();
+  cmd->add_option("--surrogate-thickness", t.surrogate_thickness,
+                  "with --open-shell surrogate: its thickness in metres (0: 2 % of the bounding radius)");
   cmd->callback([&t]() {
     acoustics::TransferOptions o;
     o.preset = acoustics::transfer_preset(t.preset);
@@ -355,6 +361,12 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
     o.vtu_dir = t.vtu_dir;
     o.vtu_modes = t.vtu_modes;
     o.stop_after = t.stop_after;
+    if (t.open_shell != "screen" && t.open_shell != "surrogate")
+      throw InputError("unknown --open-shell '" + t.open_shell + "'", "use --open-shell screen or surrogate");
+    o.open_shell_surrogate = t.open_shell == "surrogate";
+    if (!(t.surrogate_thickness >= 0))
+      throw InputError("--surrogate-thickness must be >= 0 (metres)", "give the thickness in metres, or 0 for the default");
+    o.surrogate_thickness = t.surrogate_thickness;
     acoustics::run_transfer(t.modes_path, t.out_path, o);
   });
 }

@@ -287,6 +287,66 @@ TEST(AcousticDomainMesh, TwoBodiesOneGivenInward) {
   }
 }
 
+// An open surface as a two-sided screen: every vertex off the free edge is split in two, each
+// object triangle becomes two boundary faces (one per side, normals out of the air: −n on the +
+// side, +n on the − side) that belong to one tetrahedron each, on their own sides; the free edge
+// stays shared. Asked of a closed surface it is refused.
+TEST(AcousticDomainMesh, OpenScreenSplitsTheVerticesOffTheFreeEdge) {
+  MeshSize size;
+  size.triangles = 400;
+  const TriMesh disk = make_disc(0.1, size);
+  AcousticDomainSpec spec = sphere_spec();
+  spec.open_screen = true;
+  const TetDomainMesh mesh = make_acoustic_domain(disk, spec);
+  const EdgeTopology topo = build_edge_topology(disk);
+  std::set<int> free_edge;
+  for (const auto& e : topo.edges)
+    if (e.tri[1] < 0) free_edge.insert(e.v0), free_edge.insert(e.v1);
+  int split = 0;
+  for (int v = 0; v < disk.num_vertices(); ++v) {
+    const int plus = mesh.object_vertex[size_t(v)], minus = mesh.object_vertex_minus[size_t(v)];
+    ASSERT_GE(plus, 0);
+    if (free_edge.count(v)) {
+      EXPECT_EQ(minus, plus) << "free-edge vertex " << v;
+    } else {
+      EXPECT_NE(minus, plus) << "vertex " << v;
+      EXPECT_EQ(mesh.vertices.row(minus), mesh.vertices.row(plus));
+      ++split;
+    }
+  }
+  EXPECT_EQ(split, disk.num_vertices() - int(free_edge.size()));
+  const int T = disk.num_triangles();
+  ASSERT_GE(int(mesh.boundary_triangles.rows()), 2 * T);
+  // Each side's face: its tetrahedron's fourth vertex lies on the side the face's normal points away from.
+  std::map<std::array<int, 3>, int> tet_of_face;
+  for (int t = 0; t < mesh.tetrahedra.rows(); ++t)
+    for (int skip = 0; skip < 4; ++skip) {
+      std::array<int, 3> k;
+      int j = 0;
+      for (int i = 0; i < 4; ++i)
+        if (i != skip) k[size_t(j++)] = mesh.tetrahedra(t, i);
+      std::sort(k.begin(), k.end());
+      tet_of_face[k] = tet_of_face.count(k) ? -1 : t;
+    }
+  for (int f = 0; f < 2 * T; ++f) {
+    EXPECT_EQ(mesh.boundary_tag[size_t(f)], 1);
+    std::array<int, 3> k = {mesh.boundary_triangles(f, 0), mesh.boundary_triangles(f, 1), mesh.boundary_triangles(f, 2)};
+    const Eigen::Vector3d a = mesh.vertices.row(k[0]), b = mesh.vertices.row(k[1]), d = mesh.vertices.row(k[2]);
+    const Eigen::Vector3d n_out = (b - a).cross(d - a);
+    EXPECT_NEAR(std::abs(n_out.normalized().z()), 1.0, 1e-12);  // the disk lies in z = 0
+    std::sort(k.begin(), k.end());
+    ASSERT_TRUE(tet_of_face.count(k)) << "face " << f;
+    const int t = tet_of_face.at(k);
+    ASSERT_GE(t, 0) << "face " << f << " belongs to two tetrahedra";
+    Eigen::Vector3d apex = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 4; ++i) apex += mesh.vertices.row(mesh.tetrahedra(t, i)).transpose() / 4;
+    EXPECT_LT(n_out.dot(apex - a), 0) << "face " << f << ": its normal must point out of its tetrahedron";
+    // The + side (f < T) faces down (−n, the disk's triangles face +z), the − side up.
+    EXPECT_EQ(n_out.z() < 0, f < T) << "face " << f;
+  }
+  expect_input_error([&] { make_acoustic_domain(sphere_object(), spec); }, "closed surface");
+}
+
 TEST(AcousticDomainMesh, ErrorsNameTheFix) {
   const TriMesh& object = sphere_object();
   expect_input_error([&] {

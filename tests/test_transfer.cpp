@@ -217,7 +217,7 @@ TEST_F(TransferFiles, ZeroFrequencyModeIsRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// A model that says "open" but whose surface is closed has no free edge to thicken: refused.
+// A model that says "open" but whose surface is closed has no free edge: refused.
 TEST_F(TransferFiles, ClosedSurfaceMarkedOpenIsRefused) {
   ModalModel open = model_;
   open.closed = false;
@@ -235,9 +235,10 @@ TEST_F(TransferFiles, ClosedSurfaceMarkedOpenIsRefused) {
 }
 
 // The open-shell surrogate is a closed, consistently outward-oriented surface of volume about
-// area × t, and an open can's modes transfer through it to finite maps with positive radiation
-// damping. (Its thickness study does not converge yet: README, "open shells".)
-TEST(TransferOpenShell, SurrogateIsClosedAndTheCanTransfers) {
+// area × t; an open can's mode transfers to finite maps with positive radiation damping both as a
+// two-sided screen (the default) and through the surrogate, and the two agree to the surrogate's
+// O(t^0.8) error (the oscillating disk, below, has the exact answer).
+TEST(TransferOpenShell, SurrogateIsClosedAndTheCanTransfersBothWays) {
   MeshSize size;
   size.triangles = 1500;
   const TriMesh can = make_can(0.08, 0.2, size);
@@ -255,12 +256,64 @@ TEST(TransferOpenShell, SurrogateIsClosedAndTheCanTransfers) {
   const fs::path dir = fs::temp_directory_path() / ("shellsound_open_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   write_modal_model(model, (dir / "can.modes.h5").string());
-  TransferOptions options;
-  options.preset = transfer_preset("draft");
-  run_transfer((dir / "can.modes.h5").string(), (dir / "can.ffat.h5").string(), options);
-  const FfatMaps maps = read_ffat_file((dir / "can.ffat.h5").string());
-  ASSERT_EQ(maps.modes.size(), 1u);
-  EXPECT_GT(maps.radiation_damping[0], 0);
-  EXPECT_TRUE(std::isfinite(std::abs(maps.modes[0].pressure(Eigen::Vector3d(0.5, 0.1, 0.2)))));
+  std::complex<double> p[2];
+  for (int surrogate = 0; surrogate < 2; ++surrogate) {
+    TransferOptions options;
+    options.preset = transfer_preset("draft");
+    options.open_shell_surrogate = surrogate == 1;
+    const std::string out = (dir / (surrogate ? "surrogate.ffat.h5" : "screen.ffat.h5")).string();
+    run_transfer((dir / "can.modes.h5").string(), out, options);
+    const FfatMaps maps = read_ffat_file(out);
+    ASSERT_EQ(maps.modes.size(), 1u);
+    EXPECT_GT(maps.radiation_damping[0], 0);
+    p[surrogate] = maps.modes[0].pressure(Eigen::Vector3d(0.5, 0.1, 0.2));
+    EXPECT_TRUE(std::isfinite(std::abs(p[surrogate])));
+  }
+  std::printf("open can, mode 0, |p| at (0.5, 0.1, 0.2): screen %.4e, surrogate (2 mm) %.4e Pa\n", std::abs(p[0]),
+              std::abs(p[1]));
+  EXPECT_NEAR(std::abs(p[1]) / std::abs(p[0]), 1.0, 0.1);
   fs::remove_all(dir);
+}
+
+// The hard open-shell case with an exact answer: a rigid disk (radius b, zero thickness, free
+// edge) oscillating along its axis at kb = 0.05. Its two faces nearly cancel; what remains is a
+// dipole whose strength is the disk's added mass m' = (8/3) ρ b³ (Lamb, Hydrodynamics §102), so
+// that far away p r → ρ ω k (m'/ρ) U cos θ / (4π) = 2ρω²k b³ cos θ / (3π) at unit displacement
+// amplitude, with corrections O((kb)²). As a two-sided screen the map converges to it at first
+// order in the mesh size (the edge's r^-1/2 singularity): 500 → 2000 triangles halve the error,
+// and the order-1 extrapolation lands within 1 %.
+TEST(TransferOpenShell, OscillatingDiskScreenConvergesToTheExactDipole) {
+  const double b = 0.1, kb = 0.05;
+  TransferOptions options;
+  const double c = options.medium.sound_speed, rho = options.medium.air_density;
+  const double k = kb / b, omega = k * c;
+  const double exact = 2 * rho * omega * omega * k * b * b * b / (3 * M_PI);
+  double ratio[2];
+  int n = 0;
+  for (int triangles : {500, 2000}) {
+    MeshSize size;
+    size.triangles = triangles;
+    const Radiator radiator = make_radiator(make_disc(b, size));
+    ASSERT_TRUE(radiator.open_screen);
+    ASSERT_EQ(radiator.sphere_radius, 0.0);
+    const NeumannData g = [&](const Eigen::Vector3d&, const Eigen::Vector3d& normal) {
+      return std::complex<double>(rho * omega * omega * normal.z());  // φ = (0, 0, 1)
+    };
+    const ModeTransfer m = transfer_one(radiator, omega, g, options);
+    const double R = 1000 * b;
+    const double axial = std::abs(m.map.pressure(R * Eigen::Vector3d(0, 0, 1))) * R;
+    const double oblique = std::abs(m.map.pressure(R * Eigen::Vector3d(0.6, 0, 0.8))) * R;
+    const double in_plane = std::abs(m.map.pressure(R * Eigen::Vector3d(0.6, 0.8, 0))) * R;
+    ratio[n++] = axial / exact;
+    std::printf("oscillating disk, kb = %.2f, %d triangles: far field / exact %.4f (cos θ = 0.8: %.4f of axial; "
+                "in the plane %.1e), %lld unknowns, %.1f s\n",
+                kb, triangles, axial / exact, oblique / axial, in_plane / axial, m.stats.unknowns, m.seconds);
+    EXPECT_NEAR(axial / exact, 1.0, 0.08);
+    EXPECT_NEAR(oblique / axial, 0.8, 0.01);  // a dipole
+    EXPECT_LE(in_plane, 1e-2 * axial);        // the faces cancel exactly in the disk's plane
+  }
+  EXPECT_LE(std::abs(1 - ratio[1]), 0.6 * std::abs(1 - ratio[0]));  // converging
+  const double extrapolated = 2 * ratio[1] - ratio[0];              // first order in h
+  std::printf("first-order extrapolation: %.4f of exact\n", extrapolated);
+  EXPECT_NEAR(extrapolated, 1.0, 0.01);
 }
