@@ -1,5 +1,7 @@
 #include "acoustics/transfer.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include "acoustics/source_hash.h"
 #include "acoustics/spherical_functions.h"
 #include "acoustics/surface_field.h"
+#include "meshes/gmsh_surface.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/h5.h"
@@ -40,6 +43,7 @@ TransferPreset transfer_preset(const std::string& name) {
     p.pml_layers = 6;
     p.angular_tolerance = 0.02;
     p.expansion_floor = 1e-2;
+    p.free_edge_ratio = 0.25;
   } else if (name == "standard") {
     // the defaults of TransferPreset
   } else if (name == "reference") {
@@ -54,6 +58,7 @@ TransferPreset transfer_preset(const std::string& name) {
     p.pml_layers = 10;
     p.angular_tolerance = 0.002;
     p.expansion_floor = 1e-4;
+    p.free_edge_ratio = 0.0625;
   } else if (name == "standard-direct") {
     p.sampling = "fem";
     p.sample_outer = 2.5;
@@ -84,6 +89,47 @@ const char* to_string(MeshPath path) {
     case MeshPath::shells: return "shells";
   }
   return "?";
+}
+
+namespace {
+double mean_edge_length(const TriMesh& mesh) {
+  const EdgeTopology topo = build_edge_topology(mesh);
+  double sum = 0;
+  for (const auto& e : topo.edges) sum += (mesh.vertices.row(e.v0) - mesh.vertices.row(e.v1)).norm();
+  return topo.edges.empty() ? 0.0 : sum / double(topo.edges.size());
+}
+}  // namespace
+
+double modal_surface_wavelength(const TriMesh& mesh, const RowMatrixX3d& shape) {
+  RowMatrixX3d vertex_normal = RowMatrixX3d::Zero(mesh.num_vertices(), 3);
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const Eigen::Vector3d a = mesh.vertices.row(mesh.triangles(t, 0)), b = mesh.vertices.row(mesh.triangles(t, 1)),
+                          d = mesh.vertices.row(mesh.triangles(t, 2));
+    const Eigen::RowVector3d n = (b - a).cross(d - a).transpose();  // |n| = 2 × area
+    for (int c = 0; c < 3; ++c) vertex_normal.row(mesh.triangles(t, c)) += n;
+  }
+  Eigen::VectorXd w(mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const double len = vertex_normal.row(v).norm();
+    w[v] = len > 0 ? shape.row(v).dot(vertex_normal.row(v)) / len : 0.0;
+  }
+  double gradient = 0, value = 0;
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const int i = mesh.triangles(t, 0), j = mesh.triangles(t, 1), k = mesh.triangles(t, 2);
+    const Eigen::Vector3d a = mesh.vertices.row(i), b = mesh.vertices.row(j), d = mesh.vertices.row(k);
+    const Eigen::Vector3d n = (b - a).cross(d - a);
+    const double area = 0.5 * n.norm();
+    if (!(area > 0)) continue;
+    // ∇w of the P1 interpolant: Σ w_v (n̂ × e_v)/(2A), e_v the edge opposite v.
+    const Eigen::Vector3d nh = n.normalized();
+    const Eigen::Vector3d g = (w[i] * nh.cross(d - b) + w[j] * nh.cross(a - d) + w[k] * nh.cross(b - a)) / (2 * area);
+    gradient += area * g.squaredNorm();
+    // ∫ w² over the triangle (P1): A/6 (w_i² + w_j² + w_k² + w_i w_j + w_j w_k + w_k w_i).
+    value += area / 6 * (w[i] * w[i] + w[j] * w[j] + w[k] * w[k] + w[i] * w[j] + w[j] * w[k] + w[k] * w[i]);
+  }
+  if (!(value > 0)) return 0.0;
+  if (!(gradient > 0)) return HUGE_VAL;
+  return 2 * M_PI / std::sqrt(gradient / value);
 }
 
 Radiator make_radiator(const TriMesh& surface) {
@@ -354,7 +400,7 @@ FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const E
 
 std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
                                          const TransferOptions& options, int angular_degree,
-                                         const std::vector<std::string>& vtu_paths) {
+                                         const std::vector<std::string>& vtu_paths, double structural_wavelength) {
   const double t_start = wall_seconds();
   const TransferPreset& P = options.preset;
   const double c = options.medium.sound_speed;
@@ -437,7 +483,21 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     // Near the object fields vary on the object's scale: refine there (graded away from it).
     spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_simplex);
     spec.open_screen = radiator.open_screen;
-    const TetDomainMesh mesh = make_acoustic_domain(radiator.surface, spec);
+    // A screen's air mesh needs faces that resolve the sound near the object and the data's
+    // variation, not the modal mesh's elements (20k on the default can, 3.7 mm, 419k unknowns at
+    // 55 Hz): remesh the surface when that is at least twice as coarse.
+    TriMesh acoustic_surface;
+    const TriMesh* surface = &radiator.surface;
+    if (radiator.open_screen && structural_wavelength > 0 && !options.keep_object_triangles) {  // 0: unknown
+      const double h_surface = std::min({P.max_layer_ratio * a, structural_wavelength / 8, h_simplex});
+      if (h_surface > 2 * mean_edge_length(radiator.surface)) {
+        acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
+        surface = &acoustic_surface;
+        spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", h_surface * 1e3,
+                      radiator.surface.num_triangles(), acoustic_surface.num_triangles());
+      }
+    }
+    const TetDomainMesh mesh = make_acoustic_domain(*surface, spec);
     solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, simplex_degree, options.solver);
   }
 
@@ -548,7 +608,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
   s << source_sha << '|' << p.name << '|' << p.fe_degree << '|' << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
-    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|'
+    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
@@ -707,7 +767,10 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
         vtu.back() = (fs::path(options.vtu_dir) / name).string();
       }
     }
-    std::vector<ModeTransfer> solved = transfer_modes(radiator, omega, data, options, -1, vtu);
+    double structural_wavelength = HUGE_VAL;  // the group's shortest
+    for (int i : todo)
+      structural_wavelength = std::min(structural_wavelength, modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]));
+    std::vector<ModeTransfer> solved = transfer_modes(radiator, omega, data, options, -1, vtu, structural_wavelength);
     for (size_t j = 0; j < todo.size(); ++j) {
       const int i = todo[j];
       ModeTransfer& t = solved[j];

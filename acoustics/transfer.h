@@ -43,6 +43,10 @@ struct TransferPreset {
   double pml_thickness = 0.5;          // × a
   int pml_layers = 8;                  // geometric, ×1.5 away from R_pml (shells path)
   int generic_pml_layers = 3;          // uniform element layers across the PML (generic path)
+  // Open screens (generic path): the surface's elements at the free edges, relative to the
+  // surface size (the edge's r^-1/2 singularity; the oscillating disk's far field is 1.8 %, 1.0 %,
+  // 0.6 % low at 1/4, 1/8, 1/16, README).
+  double free_edge_ratio = 0.125;
   double generic_pml_wavelengths = 0.25;  // generic path: PML at least this many wavelengths thick
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
@@ -74,6 +78,7 @@ struct TransferOptions {
   // Open shells radiate from both faces: as a two-sided screen (the default; validated on the
   // oscillating disk, README), or through the thickened surrogate (open_shell_surrogate.h).
   bool open_shell_surrogate = false;
+  bool keep_object_triangles = false;  // screens: never remesh the surface (see transfer_modes)
   double surrogate_thickness = 0;  // the surrogate's thickness (m); 0: 2 % of the bounding radius
   int stop_after = 0;          // stop (output not written, sidecar kept) after this many new solves; 0: never
 };
@@ -133,9 +138,22 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
                           int angular_degree = -1, const std::string& vtu_path = "");
 // Several Neumann data at one frequency (a degenerate multiplet): one mesh, one factorization,
 // one map each.
+// `structural_wavelength` (m, 0: unknown): the shortest wavelength of the data's variation on the
+// surface (modal_surface_wavelength). With it, an open screen's air mesh stands on a remeshed
+// copy of the surface at min(max_layer_ratio·a, structural_wavelength/8, the acoustic size),
+// graded to preset.free_edge_ratio of that at the free edges, instead of on the modal mesh's
+// triangles, when that is at least twice as coarse: the Neumann data is interpolated from the
+// modal mesh at the faces' quadrature points either way. Infinite: the data does not vary.
 std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
                                          const TransferOptions& options, int angular_degree = -1,
-                                         const std::vector<std::string>& vtu_paths = {});
+                                         const std::vector<std::string>& vtu_paths = {},
+                                         double structural_wavelength = 0);
+
+// 2π/k_s, k_s² = ∫|∇w|² dA / ∫w² dA for w = φ·n (P1 on the triangles, area-weighted vertex
+// normals): the Rayleigh quotient of the surface Laplacian, k_s² = n(n+1)/R² for a degree-n
+// spherical harmonic on a sphere. Infinite when w is constant (a rigid translation's is not
+// constant on a curved surface), 0 when it vanishes.
+double modal_surface_wavelength(const TriMesh& mesh, const RowMatrixX3d& shape);
 
 // The whole command: modes spread over MPI ranks, finished modes kept in `out_path.partial/`
 // and reused by a rerun with the same arguments, the output written atomically by rank 0.

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "meshes/gmsh_surface.h"
 #include "meshes/mesh_checks.h"
 #include "meshes/mesh_io.h"
 
@@ -97,35 +98,7 @@ TriMesh mesh_with_gmsh(const std::string& what, double h, const MeshSize& size, 
     // Periodic surfaces (the sphere's and cylinder's seams) can leave coincident node copies.
     gmsh::model::mesh::removeDuplicateNodes();
 
-    std::vector<std::size_t> node_tags;
-    std::vector<double> coord, param;
-    gmsh::model::mesh::getNodes(node_tags, coord, param, -1, -1, /*includeBoundary=*/true,
-                                /*returnParametricCoord=*/false);
-    std::unordered_map<std::size_t, size_t> slot_of_tag;
-    for (size_t k = 0; k < node_tags.size(); ++k) slot_of_tag[node_tags[k]] = k;
-
-    std::vector<int> types;
-    std::vector<std::vector<std::size_t>> elem_tags, elem_nodes;
-    gmsh::model::mesh::getElements(types, elem_tags, elem_nodes, 2, -1);
-    // Only nodes of triangles become vertices (points and curve nodes all lie on some triangle,
-    // but the mesh must not depend on that).
-    std::vector<int> index_of_slot(node_tags.size(), -1);
-    std::vector<double> xyz;
-    std::vector<int> tri;
-    for (size_t k = 0; k < types.size(); ++k) {
-      if (types[k] != 2) continue;  // 3-node triangles; nothing else is asked for
-      for (std::size_t tag : elem_nodes[k]) {
-        const size_t slot = slot_of_tag.at(tag);
-        if (index_of_slot[slot] < 0) {
-          index_of_slot[slot] = int(xyz.size() / 3);
-          xyz.insert(xyz.end(), coord.begin() + long(3 * slot), coord.begin() + long(3 * slot + 3));
-        }
-        tri.push_back(index_of_slot[slot]);
-      }
-    }
-    if (tri.empty()) throw NumericalError("gmsh made no triangles for the " + what);
-    mesh.vertices = Eigen::Map<const RowMatrixX3d>(xyz.data(), Eigen::Index(xyz.size() / 3), 3);
-    mesh.triangles = Eigen::Map<const RowMatrixX3i>(tri.data(), Eigen::Index(tri.size() / 3), 3);
+    mesh = current_model_triangles(what);
   } catch (const std::string& e) {  // gmsh 4.8 throws its error message as a std::string
     throw NumericalError("gmsh failed to mesh the " + what + ": " + e);
   }

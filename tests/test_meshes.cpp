@@ -14,6 +14,7 @@
 
 #include "common/error.h"
 #include "meshes/generators.h"
+#include "meshes/gmsh_surface.h"
 #include "meshes/mesh_checks.h"
 #include "meshes/mesh_io.h"
 #include "meshes/tri_mesh.h"
@@ -131,7 +132,9 @@ TEST(GeodesicSphere, CountsClosedOutwardAndArea) {
     EXPECT_EQ(r.components, 1);
     EXPECT_FALSE(r.orientation_flipped);
     EXPECT_GT(signed_volume(m), 0);
-    if (k == 31) EXPECT_NEAR(surface_area(m) / (4 * M_PI * 0.01), 1.0, 2e-3);
+    if (k == 31) {
+      EXPECT_NEAR(surface_area(m) / (4 * M_PI * 0.01), 1.0, 2e-3);
+    }
   }
 }
 
@@ -300,6 +303,49 @@ TEST(GeneratorsMore, ParametersValidated) {
 }
 
 // ---------------------------------------------------------------- import and export
+
+// A coarser triangulation of the same surface (for the acoustic domain): the default-size can
+// (open top, crease at the bottom) from 20k triangles to edges of about 2 cm keeps its area, its
+// free edge (one rim), lies on the input surface, and faces the same way; a closed sphere stays
+// closed and outward.
+TEST(RemeshSurface, CoarserSameSurfaceSameOrientation) {
+  MeshSize size;
+  size.triangles = 20000;
+  const TriMesh can = make_can(0.08, 0.2, size);
+  const TriMesh coarse = remesh_surface(can, 0.02);
+  std::printf("can remeshed: %d -> %d triangles\n", can.num_triangles(), coarse.num_triangles());
+  EXPECT_LT(coarse.num_triangles(), can.num_triangles() / 10);
+  EXPECT_GT(coarse.num_triangles(), 100);
+  EXPECT_NEAR(surface_area(coarse), surface_area(can), 0.01 * surface_area(can));
+  const EdgeTopology topo = build_edge_topology(coarse);
+  double rim = 0;
+  for (const auto& e : topo.edges)
+    if (e.tri[1] < 0) {
+      rim += (coarse.vertices.row(e.v0) - coarse.vertices.row(e.v1)).norm();
+      EXPECT_NEAR(coarse.vertices(e.v0, 2), 0.2, 1e-9);  // the free edge is the rim at the top
+    }
+  EXPECT_NEAR(rim, 2 * M_PI * 0.08, 0.01 * 2 * M_PI * 0.08);
+  for (int v = 0; v < coarse.num_vertices(); ++v) {  // on the cylinder or on the bottom disc
+    const double x = coarse.vertices(v, 0), y = coarse.vertices(v, 1), z = coarse.vertices(v, 2);
+    const double off_wall = std::abs(std::hypot(x, y) - 0.08), off_bottom = std::abs(z);
+    EXPECT_LT(std::min(off_wall, off_bottom), 1e-4) << "vertex " << v;
+  }
+  // Same orientation: the wall's normals point the way the input's do (outward, or inward).
+  auto mean_radial = [](const TriMesh& m) {
+    double s = 0;
+    for (int t = 0; t < m.num_triangles(); ++t) {
+      const Eigen::Vector3d a = m.vertices.row(m.triangles(t, 0)), b = m.vertices.row(m.triangles(t, 1)),
+                            d = m.vertices.row(m.triangles(t, 2));
+      const Eigen::Vector3d c = (a + b + d) / 3, n = (b - a).cross(d - a);
+      s += n.dot(Eigen::Vector3d(c.x(), c.y(), 0));
+    }
+    return s;
+  };
+  EXPECT_GT(mean_radial(coarse) * mean_radial(can), 0);
+  const TriMesh sphere = remesh_surface(make_geodesic_sphere(0.1, 16), 0.03);
+  EXPECT_EQ(build_edge_topology(sphere).num_boundary_edges, 0);
+  EXPECT_GT(signed_volume(sphere), 0.95 * 4.0 / 3.0 * M_PI * 1e-3);  // outward; flat facets of 3 cm lose about 3 %
+}
 
 TEST(MeshIO, ObjAndMshRoundTrip) {
   TriMesh m = make_icosphere(0.1, 2);

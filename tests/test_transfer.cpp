@@ -316,4 +316,20 @@ TEST(TransferOpenShell, OscillatingDiskScreenConvergesToTheExactDipole) {
   const double extrapolated = 2 * ratio[1] - ratio[0];              // first order in h
   std::printf("first-order extrapolation: %.4f of exact\n", extrapolated);
   EXPECT_NEAR(extrapolated, 1.0, 0.01);
+
+  // What `shellsound transfer` does with a fine modal mesh (4000 triangles, 3 mm): the air mesh
+  // stands on the surface remeshed at 0.15 b = 15 mm, graded to 1/8 of that at the free edge
+  // (standard preset): within 1.5 % (measured 1.0 %; 1.8 % at 1/4, draft; 0.6 % at 1/16, reference).
+  MeshSize fine;
+  fine.triangles = 4000;
+  const Radiator radiator = make_radiator(make_disc(b, fine));
+  const NeumannData g = [&](const Eigen::Vector3d&, const Eigen::Vector3d& normal) {
+    return std::complex<double>(rho * omega * omega * normal.z());
+  };
+  const ModeTransfer m = transfer_modes(radiator, omega, {g}, options, -1, {""}, HUGE_VAL).front();
+  const double R = 1000 * b;
+  const double remeshed = std::abs(m.map.pressure(R * Eigen::Vector3d(0, 0, 1))) * R / exact;
+  std::printf("remeshed screen (standard): far field / exact %.4f, %lld unknowns, %.1f s\n", remeshed,
+              m.stats.unknowns, m.seconds);
+  EXPECT_NEAR(remeshed, 1.0, 0.015);
 }
