@@ -333,3 +333,47 @@ TEST(TransferOpenShell, OscillatingDiskScreenConvergesToTheExactDipole) {
               m.stats.unknowns, m.seconds);
   EXPECT_NEAR(remeshed, 1.0, 0.015);
 }
+
+// The default can's cavity resonance, a hard case for an open shell: the air inside the can (open
+// top, length L = 0.2 m, radius a = 0.08 m) is a quarter-wave resonator, f₁ ≈ c / (4 (L + 0.61 a))
+// with the unflanged end correction (Levine & Schwinger) = 344 Hz. Driven by its bottom moving
+// as a rigid piston (the wall still), the far-field pressure, finite at every frequency (the
+// open end radiates), peaks there: a sweep 300–400 Hz puts the peak within 5 % of f₁ (measured
+// 352.5 Hz on these 600 triangles, 349.3 Hz on 1,500), far above the ends of the sweep.
+TEST(TransferOpenShell, CanCavityResonanceIsFiniteAndWhereTheQuarterWaveSaysItIs) {
+  const double a = 0.08, L = 0.2;
+  MeshSize size;
+  size.triangles = 600;
+  const Radiator radiator = make_radiator(make_can(a, L, size));
+  ASSERT_TRUE(radiator.open_screen);
+  TransferOptions options;
+  options.preset = transfer_preset("draft");
+  const double c = options.medium.sound_speed, rho = options.medium.air_density;
+  const double f1 = c / (4 * (L + 0.61 * a));
+  std::vector<double> freqs, level;
+  for (double f = 300; f <= 400 + 1e-9; f += 20) {
+    const double omega = 2 * M_PI * f;
+    // The bottom (z ≈ 0) moves along z; the wall does not.
+    const NeumannData g = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& normal) {
+      return std::complex<double>(std::abs(x.z()) < 1e-6 ? rho * omega * omega * normal.z() : 0.0);
+    };
+    const ModeTransfer m = transfer_one(radiator, omega, g, options);
+    const double R = 100.0;
+    // Per unit volume velocity of the piston (ω π a²), so that the drive does not rise with f.
+    const double p = std::abs(m.map.pressure(R * Eigen::Vector3d(0, 0, 1))) * R / (omega * M_PI * a * a);
+    ASSERT_TRUE(std::isfinite(p)) << f << " Hz";
+    freqs.push_back(f);
+    level.push_back(p);
+    std::printf("can cavity: %.0f Hz: |p| r per unit volume velocity %.4e (%lld unknowns, %.1f s)\n", f, p,
+                m.stats.unknowns, m.seconds);
+  }
+  const size_t peak = size_t(std::max_element(level.begin(), level.end()) - level.begin());
+  ASSERT_GT(peak, 0u);
+  ASSERT_LT(peak + 1, level.size());
+  // The peak of the parabola through the three samples around the largest.
+  const double y0 = level[peak - 1], y1 = level[peak], y2 = level[peak + 1];
+  const double f_peak = freqs[peak] + 20 * 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2);
+  std::printf("can cavity resonance: %.1f Hz against the quarter wave's %.1f Hz\n", f_peak, f1);
+  EXPECT_NEAR(f_peak / f1, 1.0, 0.05);
+  EXPECT_GT(y1, 2 * std::min(level.front(), level.back()));
+}
