@@ -22,6 +22,11 @@ void add_planner_options(CLI::App* cmd, SynthOptions& o) {
       ->capture_default_str();
   cmd->add_option("--transfer-preset", o.settings.transfer_preset, "FFAT preset for the maps the planner computes")
       ->capture_default_str();
+  cmd->add_option("--derivative-sources", o.settings.derivative_sources,
+                  "nonlinear objects: modal derivatives of this many of the lowest modes join the reduced basis")
+      ->capture_default_str();
+  cmd->add_option("--cubature-points", o.settings.cubature_max_points, "nonlinear objects: the cubature's point budget")
+      ->capture_default_str();
 }
 }  // namespace
 

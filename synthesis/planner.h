@@ -30,8 +30,15 @@ struct PlannerSettings {
   double transfer_budget_s = 900;      // "auto": FFAT maps only when estimated below this
   std::string transfer_preset = "draft";
   // Reduced nonlinear model: the first `nonlinear_modes` modes plus the modal derivatives of the
-  // first `derivative_sources` (README, backbone: without them the reduced shell locks).
-  int nonlinear_modes = 24, derivative_sources = 4;
+  // first `derivative_sources` (README, backbone: without them the reduced shell locks). A hard hit
+  // excites modes beyond the sources, whose products stay locked: the 408-triangle can struck at
+  // w/h = 1 sounds its fundamental +2.38 % sharp with the derivatives of 4, +0.70 % with 8, +0.10 %
+  // with 10, +0.034 % with 12 (exact remainder; full order −0.006 %; test
+  // NonlinearDefaultBasis.HardHitFundamentalWithinHalfAPercentOfTheFullOrder). 12 is not the
+  // default: on the default scene's can it trips the energy guard at 1, 2 and 4 sub-steps alike
+  // (README, "Open in synthesis"). Cost: about 12 s + 1.2 s per derivative vector on the 20k-triangle
+  // can, in the cubature stage and again in synthesis (scene_pipeline.cpp, estimate_derivative_seconds).
+  int nonlinear_modes = 24, derivative_sources = 10;
   double cubature_tolerance = 0.1;
   int cubature_max_points = 300, cubature_poses = 120;
 };

@@ -52,14 +52,23 @@ double estimate_modes_seconds(int triangles, int modes, bool solid) {
   const double t = 19.0 * std::pow(std::max(triangles, 500) / 20000.0, 1.15) * std::pow(std::max(modes, 10) / 50.0, 0.6);
   return solid ? 10 * t : t;
 }
-// Cubature training grows with the basis size and the point budget (default can, basis 34, 300
-// points, 120 poses: 34 s).
-double estimate_cubature_seconds(int triangles, int basis, int points) {
-  return 3.0 + 9e-5 * double(basis) * basis * points * std::pow(triangles / 20000.0, 0.3);
+// Modal derivatives (synthesis/modal_derivatives.h): a factorization, then one right-hand side and
+// solve per derivative vector; default can (20k triangles, 2026-12-15, cubature stage less its
+// training, load 3-4): 10 vectors in 22 s, 55 in 68 s (168 s at load 5), so about 12 s + 1.2 s per
+// vector. The cubature stage computes them, and synthesis again (attach_nonlinear_remainder
+// rebuilds the basis the rule was trained on).
+double estimate_derivative_seconds(int triangles, int vectors) { return (12.0 + 1.2 * vectors) * (triangles / 20000.0); }
+// Cubature: the derivatives, then training, which grows with the basis size and the point budget
+// (default can, 300 points, 120 poses: basis 34 in 1.7 s, 60 in 5.1 s, 79 in 11.2 s).
+double estimate_cubature_seconds(int triangles, int basis, int vectors, int points) {
+  return 3.0 + estimate_derivative_seconds(triangles, vectors) +
+         6e-6 * double(basis) * basis * points * std::pow(triangles / 20000.0, 0.3);
 }
 double estimate_map_seconds(bool closed) { return closed ? 30.0 : 120.0; }
 // Linear: about 1e9 mode-samples per second (AVX2); nonlinear: the remainder's cubature costs
-// about 2e-8 s per basis column and point per sample (default can: 8 s per audio second).
+// about 2e-8 s per basis column and point per sample, and the cubature at tolerance 0.1 keeps about
+// basis + 20 points (default can: 48 for basis 34, 83 for 60, 101 for 79), plus rebuilding the
+// derivatives (estimate_derivative_seconds).
 double estimate_synthesis_seconds(int modes, double audio_seconds, int channels, int sample_rate, double nonlinear_cost) {
   return channels * modes * audio_seconds * sample_rate / 1e9 + nonlinear_cost * audio_seconds * sample_rate;
 }
@@ -446,18 +455,20 @@ class Pipeline {
     }
     double audio_modes = 0;
     for (const auto& o : objects_) audio_modes += o.model ? o.model->num_modes() : o.mode_cap;
-    double nonlinear_cost = 0;  // s per sample
+    double nonlinear_cost = 0, rebuild_seconds = 0;  // s per sample; s
     for (const auto& o : objects_)
       if (o.nonlinear) {
-        const int basis = set_.nonlinear_modes + set_.derivative_sources * (set_.derivative_sources + 1) / 2;
-        nonlinear_cost += 2e-8 * basis * set_.cubature_max_points;
+        const int vectors = set_.derivative_sources * (set_.derivative_sources + 1) / 2, basis = set_.nonlinear_modes + vectors;
+        nonlinear_cost += 2e-8 * basis * std::min(set_.cubature_max_points, basis + 20);
+        rebuild_seconds += estimate_derivative_seconds(o.surface.num_triangles(), vectors);
       }
     plan_.steps.push_back({"", "synthesis", "compute",
                            std::to_string(scene_.listeners.size()) + " listener(s), " + fmt("%.3g", scene_.duration) + " s at " +
                                std::to_string(scene_.sample_rate) + " Hz",
                            "the sound is always rendered (it depends on the listener)",
-                           estimate_synthesis_seconds(int(audio_modes), scene_.duration, int(scene_.listeners.size()), scene_.sample_rate,
-                                                      nonlinear_cost)});
+                           rebuild_seconds + estimate_synthesis_seconds(int(audio_modes), scene_.duration,
+                                                                        int(scene_.listeners.size()), scene_.sample_rate,
+                                                                        nonlinear_cost)});
   }
 
   bool has_drop(const std::string& name) const {
@@ -541,7 +552,7 @@ class Pipeline {
                                                std::to_string(set_.cubature_max_points) + " points"
                                          : "linear modal synthesis",
                              nl_reason,
-                             o.nonlinear && !cached ? estimate_cubature_seconds(tris, basis, set_.cubature_max_points) : 0});
+                             o.nonlinear && !cached ? estimate_cubature_seconds(tris, basis, basis - r, set_.cubature_max_points) : 0});
     }
     // Transfer.
     decide_transfer(o);

@@ -1,0 +1,120 @@
+// The planner's default reduced nonlinear basis (PlannerSettings: the first nonlinear_modes modes
+// plus the modal derivatives of the first derivative_sources, cubature tolerance, point budget and
+// poses) on a hard hit that excites many modes: its fundamental must sound where the full-order
+// model's does.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "common/log.h"
+#include "synthesis/cubature.h"
+#include "synthesis/modal_derivatives.h"
+#include "synthesis/object_dynamics.h"
+#include "synthesis/planner.h"
+#include "synthesis/reduced_forces.h"
+#include "tests/small_can_modes.h"
+#include "tests/spectral_peak.h"
+
+namespace shellsound {
+namespace {
+
+// Peak vertex deflection of the linear response to modal impulse J, bounded by Σ_i |φ_i(v)| |J_i|/ω_i.
+double linear_peak_deflection(const ModalModel& m, const Eigen::VectorXd& J) {
+  double peak = 0;
+  for (int v = 0; v < m.mesh.num_vertices(); ++v) {
+    Eigen::Vector3d u = Eigen::Vector3d::Zero();
+    for (int i = 0; i < m.num_modes(); ++i) u += m.shapes[size_t(i)].row(v).transpose() * std::abs(J[i]) / std::sqrt(m.eigenvalues[i]);
+    peak = std::max(peak, u.norm());
+  }
+  return peak;
+}
+
+// An inward radial impulse at the vertex nearest the middle of the wall (z = 0.04 m, y = 0),
+// scaled so that the linear peak deflection is `deflection`: it excites most of the can's modes.
+ModalImpulse strike(const ModalModel& m, double deflection) {
+  int vertex = 0;
+  double best = 1e9;
+  for (int v = 0; v < m.mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d x = m.mesh.vertices.row(v);
+    const double d = std::abs(x.z() - 0.04) + std::abs(std::hypot(x.x(), x.y()) - 0.04) + std::abs(x.y());
+    if (d < best) best = d, vertex = v;
+  }
+  const Eigen::Vector3d x = m.mesh.vertices.row(vertex);
+  ModalImpulse j = modal_impulse(m, vertex, -Eigen::Vector3d(x.x(), x.y(), 0).normalized(), 0.0);
+  j.modal *= deflection / linear_peak_deflection(m, j.modal);
+  return j;
+}
+
+constexpr int kRate = 44100;
+constexpr int kWindowStart = int(0.05 * kRate), kWindow = 4096;  // the peak over 0.05–0.14 s
+
+// The fundamental of the strike through the planner's basis and cubature (as scene_pipeline
+// trains it: cubature_basis(model, r, derivative_sources), then the scene's render path), heard
+// on the fundamental's coordinate alone.
+double reduced_fundamental(const ModalModel& m, const ModalImpulse& hit, const PlannerSettings& s, bool exact_remainder) {
+  const double t0 = wall_seconds();
+  const int r = std::min(s.nonlinear_modes, m.num_modes());
+  CubatureOptions co;
+  co.tolerance = s.cubature_tolerance;
+  co.max_points = s.cubature_max_points;
+  co.poses = s.cubature_poses;
+  co.progress = false;
+  const ReducedBasis basis = cubature_basis(m, r, s.derivative_sources);
+  CubatureRule rule = train_cubature(m, basis, co);
+  rule.derivative_source_modes = s.derivative_sources;
+  ObjectDynamicsOptions opt;
+  opt.transfer = TransferModel::monopole;
+  opt.cubature = &rule;
+  ObjectDynamics d = build_object_dynamics(m, nullptr, Eigen::Vector3d(0.5, 0, 0.04), kRate, {}, opt);
+  if (exact_remainder) {  // the same basis, the remainder without the cubature's error
+    std::shared_ptr<const ReducedRemainder> exact = make_exact_remainder(m, basis);
+    d.remainder = [exact](const Eigen::VectorXd& q, Eigen::VectorXd* f) { return exact->evaluate(q, f); };
+  }
+  const int n = int(d.oscillators.lambda.size());
+  d.impulses = {hit};
+  d.impulses[0].modal.conservativeResize(n);
+  d.impulses[0].modal.tail(n - m.num_modes()).setZero();
+  d.transfer.setZero();
+  d.transfer[0] = 1;
+  const auto y = render_object(d, kWindowStart + kWindow);
+  const double f0 = std::sqrt(m.eigenvalues[0]) / (2 * M_PI);
+  std::printf("derivatives of %d: basis %d, %d cubature points (training error %.3g), %s remainder, %.1f s\n",
+              s.derivative_sources, n, int(rule.elements.size()), rule.training_error, exact_remainder ? "exact" : "cubature",
+              wall_seconds() - t0);
+  return testing_helpers::peak_frequency(y, kWindowStart, kWindow, kRate, 0.8 * f0, 1.3 * f0);
+}
+
+}  // namespace
+
+// The planner's default basis on a hard hit (w/h = 1) of the 408-triangle can's wall, which excites
+// most of its 24 modes: the fundamental (peak over 0.05–0.14 s, damped, 44.1 kHz) within 0.5 % of
+// the full-order model's. The full order (synthesis/full_order_shell.h, the same initial velocity
+// b.U·J in the full space, Rayleigh damping, 44.1 kHz steps) measured 221.330 Hz, −0.006 % of the
+// linear 221.344 Hz (2026-12-15, 468 s at load 5: too slow to rerun here). Measured on the reduced
+// side, exact remainder / cubature (planner settings, seed 1): derivatives of 4 +2.38 % / +2.45 %,
+// of 8 +0.70 % / +1.02 %, of 10 +0.10 % / +0.14 %, of 12 +0.034 % / +0.27 %. Seeds 2–3 move the
+// cubature's value of 10 to +0.43 % and +0.31 % (the cubature at tolerance 0.1 adds ±0.4 %).
+// The old default (4) must fail the same check, so the test tells the two apart.
+TEST(NonlinearDefaultBasis, HardHitFundamentalWithinHalfAPercentOfTheFullOrder) {
+  const ModalModel m = testing_helpers::small_can_modes(360, 24);
+  ASSERT_EQ(m.num_modes(), 24);
+  const double f_linear = std::sqrt(m.eigenvalues[0]) / (2 * M_PI);
+  const double f_full = f_linear * (1 - 0.006e-2);
+  const ModalImpulse hit = strike(m, 1.0 * m.material.thickness);
+  const PlannerSettings defaults;
+  ASSERT_LE(m.num_modes(), defaults.nonlinear_modes);  // every mode is in the nonlinear basis
+  const double exact = reduced_fundamental(m, hit, defaults, true), cubature = reduced_fundamental(m, hit, defaults, false);
+  PlannerSettings old = defaults;
+  old.derivative_sources = 4;
+  const double old_exact = reduced_fundamental(m, hit, old, true);
+  std::printf("%d triangles, linear %.3f Hz, full order %.3f Hz: derivatives of %d %.3f Hz (%+.3f %%) exact, %.3f Hz "
+              "(%+.3f %%) cubature; of 4 %.3f Hz (%+.3f %%) exact\n",
+              m.mesh.num_triangles(), f_linear, f_full, defaults.derivative_sources, exact, 100 * (exact / f_full - 1),
+              cubature, 100 * (cubature / f_full - 1), old_exact, 100 * (old_exact / f_full - 1));
+  EXPECT_LE(std::abs(exact / f_full - 1), 5e-3);
+  EXPECT_LE(std::abs(cubature / f_full - 1), 5e-3);
+  EXPECT_GE(old_exact / f_full - 1, 1e-2);  // the old default: the locking the derivatives of 4 leave
+}
+
+}  // namespace shellsound
