@@ -1,14 +1,34 @@
 #include "synthesis/modal_derivatives.h"
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 
 #include "common/error.h"
 #include "common/log.h"
 #include "modal/shell_energy.h"
 #include "modal/sparse_factor.h"
+#include "synthesis/reduced_forces.h"
 
 namespace shellsound {
+namespace {
+
+// ρ(u) = g(u) − K u over all elements (ShellRemainderKernel, perturbation form: relative roundoff
+// for small u), in the full q-space.
+Eigen::VectorXd full_remainder(const ShellRemainderKernel& kernel, const Eigen::VectorXd& u) {
+  Eigen::VectorXd rho = Eigen::VectorXd::Zero(u.size());
+  double ue[21], re[21];
+  for (int e = 0; e < kernel.num_elements(); ++e) {
+    const std::array<int, 21>& dofs = kernel.element_dofs(e);
+    for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
+    ShellRemainderKernel::remainder(kernel.rest(e), ue, re);
+    for (int i = 0; i < 21; ++i)
+      if (dofs[size_t(i)] >= 0) rho[dofs[size_t(i)]] += re[i];
+  }
+  return rho;
+}
+
+}  // namespace
 
 ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const ReducedBasis& basis,
                                             const ModalDerivativeOptions& opt) {
@@ -24,15 +44,26 @@ ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const Reduc
   CholmodFactor factor(CholmodFactor::Kind::supernodal_llt);
   factor.factor(Eigen::SparseMatrix<double>(K + mu * M));
 
+  // Right-hand sides (∂K·φ_i)φ_j = T(φ_i, φ_j), T the symmetric bilinear form of the gradient's
+  // second derivative at rest: ρ(u) = g(u) − K u = ½ T(u, u) + O(|u|³), so with
+  // S(a) = [ρ(εa) + ρ(−εa)] / ε² = T(a, a) + O(ε²) (the odd orders cancel),
+  // T(φ_i, φ_i) = S(φ_i) and T(φ_i, φ_j) = [S(φ_i + φ_j) − S(φ_i − φ_j)] / 4. Each S is two passes
+  // of the element kernel (about 8 ms on 20k triangles) where differencing assembled Hessians took
+  // about 6 s per source mode; ε a peaks at 1e-3 h (truncation below 1e-6, roundoff relative).
+  const ShellRemainderKernel kernel(model);
   const double h = model.material.thickness;
+  const int nv3 = 3 * model.mesh.num_vertices();
+  auto S = [&](const Eigen::VectorXd& a) {
+    const double eps = 1e-3 * h / a.head(nv3).cwiseAbs().maxCoeff();
+    return Eigen::VectorXd((full_remainder(kernel, eps * a) + full_remainder(kernel, -eps * a)) / (eps * eps));
+  };
   std::vector<Eigen::VectorXd> psi;
   for (int i = 0; i < p; ++i) {
-    // ε φ_i peaks at 1e-3 h: the O(ε²) truncation of the central difference stays below 1e-6.
     const Eigen::VectorXd& phi_i = basis.U.col(i);
-    const double eps = 1e-3 * h / phi_i.head(3 * model.mesh.num_vertices()).cwiseAbs().maxCoeff();
-    const Eigen::SparseMatrix<double> dK = (energy.hessian(eps * phi_i) - energy.hessian(-eps * phi_i)) / (2 * eps);
     for (int j = i; j < p; ++j) {
-      const Eigen::VectorXd rhs = -(dK * basis.U.col(j));
+      const Eigen::VectorXd& phi_j = basis.U.col(j);
+      const Eigen::VectorXd T = i == j ? S(phi_i) : Eigen::VectorXd((S(phi_i + phi_j) - S(phi_i - phi_j)) / 4);
+      const Eigen::VectorXd rhs = -T;
       Eigen::VectorXd x(n);
       factor.solve(rhs.data(), x.data());
       psi.push_back(x);

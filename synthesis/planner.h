@@ -11,8 +11,8 @@
 // - Transfer maps: for the modes that the scene's impacts excite within `excitation_db` of the
 //   object's most excited mode (impulse energy ½ Σ (J_i S(ω_i))², listener-independent: moving a
 //   listener never asks for new maps). "auto" computes FFAT maps for closed objects whose maps are
-//   estimated under `transfer_budget_s`, and uses the monopole model otherwise (the open-shell
-//   surrogate is not validated yet).
+//   estimated under `transfer_budget_s`, and uses the monopole model otherwise (open shells'
+//   maps, two-sided screens, are validated but have no per-frequency cost model here yet).
 // - Nonlinearity ("auto"): on when the estimated peak deflection over thickness, w/h, reaches
 //   `nonlinear_threshold`. The estimate is the linear modal response at each struck vertex (each
 //   impact alone; before the modes exist, the infinite plate's drive-point estimate
@@ -36,7 +36,7 @@ struct PlannerSettings {
   // with 10, +0.034 % with 12 (exact remainder; full order −0.006 %; test
   // NonlinearDefaultBasis.HardHitFundamentalWithinHalfAPercentOfTheFullOrder). 12 is not the
   // default: on the default scene's can it trips the energy guard at 1, 2 and 4 sub-steps alike
-  // (README, "Open in synthesis"). Cost: about 12 s + 1.2 s per derivative vector on the 20k-triangle
+  // (README, "Open in synthesis"). Cost: about 2 s + 0.07 s per derivative vector on the 20k-triangle
   // can, in the cubature stage and again in synthesis (scene_pipeline.cpp, estimate_derivative_seconds).
   int nonlinear_modes = 24, derivative_sources = 10;
   double cubature_tolerance = 0.1;

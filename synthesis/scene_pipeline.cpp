@@ -52,12 +52,12 @@ double estimate_modes_seconds(int triangles, int modes, bool solid) {
   const double t = 19.0 * std::pow(std::max(triangles, 500) / 20000.0, 1.15) * std::pow(std::max(modes, 10) / 50.0, 0.6);
   return solid ? 10 * t : t;
 }
-// Modal derivatives (synthesis/modal_derivatives.h): a factorization, then one right-hand side and
-// solve per derivative vector; default can (20k triangles, 2026-12-15, cubature stage less its
-// training, load 3-4): 10 vectors in 22 s, 55 in 68 s (168 s at load 5), so about 12 s + 1.2 s per
-// vector. The cubature stage computes them, and synthesis again (attach_nonlinear_remainder
-// rebuilds the basis the rule was trained on).
-double estimate_derivative_seconds(int triangles, int vectors) { return (12.0 + 1.2 * vectors) * (triangles / 20000.0); }
+// Modal derivatives (synthesis/modal_derivatives.h): a factorization, then per derivative vector
+// four passes of the element kernel (its right-hand side) and one solve; default can (20k
+// triangles, 2026-12-15, load 1.2-2): 55 vectors in a few seconds, about 2 s + 0.07 s per vector.
+// The cubature stage computes them, and synthesis again (attach_nonlinear_remainder rebuilds the
+// basis the rule was trained on).
+double estimate_derivative_seconds(int triangles, int vectors) { return (2.0 + 0.07 * vectors) * (triangles / 20000.0); }
 // Cubature: the derivatives, then training, which grows with the basis size and the point budget
 // (default can, 300 points, 120 poses: basis 34 in 1.7 s, 60 in 5.1 s, 79 in 11.2 s).
 double estimate_cubature_seconds(int triangles, int basis, int vectors, int points) {
@@ -594,9 +594,11 @@ class Pipeline {
     const double est = n * estimate_map_seconds(o.closed);
     if (!o.closed) {
       o.transfer = "monopole";
-      o.transfer_reason = "auto: an open shell's FFAT maps go through the two-sided surrogate, not validated yet "
-                          "(README, \"Acoustic transfer\"); ask for \"transfer\": \"ffat\" to compute them anyway. "
-                          "The monopole model is Harmonic Shells' comparison model: its level is one arbitrary constant";
+      o.transfer_reason = "auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk) "
+                          "cost 15-150 s per mode on the default can, rising with frequency, and the planner has no "
+                          "per-frequency cost model for them yet (README, \"Acoustic transfer\"); ask for "
+                          "\"transfer\": \"ffat\" to compute them. The monopole model is Harmonic Shells' comparison "
+                          "model: its level is one arbitrary constant";
     } else if (est > set_.transfer_budget_s) {
       o.transfer = "monopole";
       o.transfer_reason = "auto: maps estimated at " + fmt("%.0f", est) + " s, over the " +

@@ -4,7 +4,9 @@
 // the exact remainder equals the cubature remainder with the rule {all elements, weight 1}.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <utility>
 #include <random>
 
 #include "common/error.h"
@@ -255,6 +257,49 @@ TEST(ReducedForces, RefusesARuleForAnotherBasisOrOutOfRange) {
   rule.weights = {1.0, -1.0};
   EXPECT_THROW(make_cubature_remainder(model, basis, rule), InputError);
   EXPECT_THROW(modal_basis(model, 13), InputError);
+}
+
+}  // namespace
+}  // namespace shellsound
+
+namespace shellsound {
+namespace {
+
+// The modal derivatives' right-hand sides (synthesis/modal_derivatives.cpp) come from the
+// remainder kernel by symmetric differences, T(a, a) = [ρ(εa) + ρ(−εa)]/ε² and polarization; the
+// same T(φ_i, φ_j) = (∂K·φ_i)φ_j as the central difference of assembled Hessians, to 1e-8.
+TEST(ReducedForces, SecondDerivativeOfTheGradientFromTheKernelMatchesTheHessians) {
+  const ModalModel& model = small_can();
+  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
+  const ShellRemainderKernel kernel(model);
+  const ReducedBasis basis = modal_basis(model, 0);
+  auto rho = [&](const Eigen::VectorXd& u) {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(u.size());
+    double ue[21], re[21];
+    for (int e = 0; e < kernel.num_elements(); ++e) {
+      const std::array<int, 21>& dofs = kernel.element_dofs(e);
+      for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
+      ShellRemainderKernel::remainder(kernel.rest(e), ue, re);
+      for (int i = 0; i < 21; ++i)
+        if (dofs[size_t(i)] >= 0) out[dofs[size_t(i)]] += re[i];
+    }
+    return out;
+  };
+  const double h = model.material.thickness;
+  const int nv3 = 3 * model.mesh.num_vertices();
+  auto S = [&](const Eigen::VectorXd& a) {
+    const double eps = 1e-3 * h / a.head(nv3).cwiseAbs().maxCoeff();
+    return Eigen::VectorXd((rho(eps * a) + rho(-eps * a)) / (eps * eps));
+  };
+  for (auto [i, j] : {std::pair<int, int>{0, 0}, {0, 3}, {2, 5}}) {
+    const Eigen::VectorXd& a = basis.U.col(i);
+    const Eigen::VectorXd& b = basis.U.col(j);
+    const Eigen::VectorXd T = i == j ? S(a) : Eigen::VectorXd((S(a + b) - S(a - b)) / 4);
+    const double eps = 1e-3 * h / a.head(nv3).cwiseAbs().maxCoeff();
+    const Eigen::VectorXd ref = (energy.hessian(eps * a) - energy.hessian(-eps * a)) / (2 * eps) * b;
+    EXPECT_LE((T - ref).norm(), 1e-8 * ref.norm()) << "modes " << i << ", " << j;  // measured ≤ 1.2e-10
+    std::printf("modes %d, %d: relative difference %.2e\n", i, j, (T - ref).norm() / ref.norm());
+  }
 }
 
 }  // namespace
