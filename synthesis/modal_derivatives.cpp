@@ -1,7 +1,6 @@
 #include "synthesis/modal_derivatives.h"
 
 #include <Eigen/Eigenvalues>
-#include <array>
 #include <cmath>
 
 #include "common/error.h"
@@ -11,25 +10,6 @@
 #include "synthesis/reduced_forces.h"
 
 namespace shellsound {
-namespace {
-
-// ρ(u) = g(u) − K u over all elements (ShellRemainderKernel, perturbation form: relative roundoff
-// for small u), in the full q-space.
-Eigen::VectorXd full_remainder(const ShellRemainderKernel& kernel, const Eigen::VectorXd& u) {
-  Eigen::VectorXd rho = Eigen::VectorXd::Zero(u.size());
-  double ue[21], re[21];
-  for (int e = 0; e < kernel.num_elements(); ++e) {
-    const std::array<int, 21>& dofs = kernel.element_dofs(e);
-    for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
-    ShellRemainderKernel::remainder(kernel.rest(e), ue, re);
-    for (int i = 0; i < 21; ++i)
-      if (dofs[size_t(i)] >= 0) rho[dofs[size_t(i)]] += re[i];
-  }
-  return rho;
-}
-
-}  // namespace
-
 ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const ReducedBasis& basis,
                                             const ModalDerivativeOptions& opt) {
   const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
@@ -55,7 +35,8 @@ ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const Reduc
   const int nv3 = 3 * model.mesh.num_vertices();
   auto S = [&](const Eigen::VectorXd& a) {
     const double eps = 1e-3 * h / a.head(nv3).cwiseAbs().maxCoeff();
-    return Eigen::VectorXd((full_remainder(kernel, eps * a) + full_remainder(kernel, -eps * a)) / (eps * eps));
+    return Eigen::VectorXd((kernel.remainder_in_full_space(eps * a) + kernel.remainder_in_full_space(-eps * a)) /
+                           (eps * eps));
   };
   std::vector<Eigen::VectorXd> psi;
   for (int i = 0; i < p; ++i) {

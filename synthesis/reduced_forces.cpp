@@ -86,6 +86,19 @@ double ShellRemainderKernel::remainder(const ShellElementRest& r, const double* 
   return element_remainder<false>(r, u, rho);
 }
 
+Eigen::VectorXd ShellRemainderKernel::remainder_in_full_space(const Eigen::VectorXd& u) const {
+  Eigen::VectorXd rho = Eigen::VectorXd::Zero(u.size());
+  double ue[21], re[21];
+  for (int e = 0; e < num_elements(); ++e) {
+    const std::array<int, 21>& dofs = element_dofs(e);
+    for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
+    remainder(rest(e), ue, re);
+    for (int i = 0; i < 21; ++i)
+      if (dofs[size_t(i)] >= 0) rho[dofs[size_t(i)]] += re[i];
+  }
+  return rho;
+}
+
 double ShellRemainderKernel::energy(const ShellElementRest& r, const double* u, double* g) {
   double eps_m[3], e[3][3];
   for (int k = 0; k < 3; ++k) {

@@ -103,6 +103,9 @@ class ShellRemainderKernel {
   static double remainder(const ShellElementRest& r, const double* u, double* rho);
   // W_e(u) and its gradient g (21 slots; g may be null): the element's full energy.
   static double energy(const ShellElementRest& r, const double* u, double* g);
+  // ρ(u) = g(u) − K u summed over every element, for a full q-space displacement u (one element
+  // at a time; what the modal derivatives' right-hand sides are differenced from).
+  Eigen::VectorXd remainder_in_full_space(const Eigen::VectorXd& u) const;
 
  private:
   std::vector<ShellElementRest> rest_;

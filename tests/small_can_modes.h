@@ -2,6 +2,9 @@
 // The small steel can of the nonlinear-shell tests: radius 0.04 m, height 0.08 m, open top,
 // wall 0.5 mm (the bending–stretching coupling of a curved shell, boundary edges at the rim, a
 // crease at the bottom), meshed with about `triangles` triangles, its first `modes` elastic modes.
+#include <algorithm>
+#include <cmath>
+
 #include "meshes/generators.h"
 #include "modal/material.h"
 #include "modal/shell_modes.h"
@@ -18,6 +21,17 @@ inline ModalModel small_can_modes(int triangles, int modes) {
   opt.solve.num_modes = modes;
   opt.solve.progress = false;
   return compute_shell_modes(mesh, steel, false, opt);
+}
+
+// Peak vertex deflection of the linear response to modal impulse J, bounded by Σ_i |φ_i(v)| |J_i|/ω_i.
+inline double linear_peak_deflection(const ModalModel& m, const Eigen::VectorXd& J) {
+  double peak = 0;
+  for (int v = 0; v < m.mesh.num_vertices(); ++v) {
+    Eigen::Vector3d u = Eigen::Vector3d::Zero();
+    for (int i = 0; i < m.num_modes(); ++i) u += m.shapes[size_t(i)].row(v).transpose() * std::abs(J[i]) / std::sqrt(m.eigenvalues[i]);
+    peak = std::max(peak, u.norm());
+  }
+  return peak;
 }
 
 }  // namespace shellsound::testing_helpers

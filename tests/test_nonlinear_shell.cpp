@@ -16,6 +16,7 @@
 #include "synthesis/object_dynamics.h"
 #include "synthesis/modal_derivatives.h"
 #include "synthesis/reduced_forces.h"
+#include "tests/small_can_modes.h"
 #include "tests/spectral_peak.h"
 
 namespace shellsound {
@@ -65,16 +66,7 @@ ModalOscillators oscillators(const ModalModel& m, bool damped) {
   return o;
 }
 
-// Peak vertex deflection of the linear response to modal impulse J, bounded by Σ_i |φ_i(v)| |J_i|/ω_i.
-double linear_peak_deflection(const ModalModel& m, const Eigen::VectorXd& J) {
-  double peak = 0;
-  for (int v = 0; v < m.mesh.num_vertices(); ++v) {
-    Eigen::Vector3d u = Eigen::Vector3d::Zero();
-    for (int i = 0; i < m.num_modes(); ++i) u += m.shapes[size_t(i)].row(v).transpose() * std::abs(J[i]) / std::sqrt(m.eigenvalues[i]);
-    peak = std::max(peak, u.norm());
-  }
-  return peak;
-}
+using testing_helpers::linear_peak_deflection;
 
 // An inward radial impulse at the vertex nearest the middle of the wall, scaled so that the
 // linear peak deflection is `deflection`.

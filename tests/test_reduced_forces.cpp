@@ -273,18 +273,7 @@ TEST(ReducedForces, SecondDerivativeOfTheGradientFromTheKernelMatchesTheHessians
   const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
   const ShellRemainderKernel kernel(model);
   const ReducedBasis basis = modal_basis(model, 0);
-  auto rho = [&](const Eigen::VectorXd& u) {
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(u.size());
-    double ue[21], re[21];
-    for (int e = 0; e < kernel.num_elements(); ++e) {
-      const std::array<int, 21>& dofs = kernel.element_dofs(e);
-      for (int i = 0; i < 21; ++i) ue[i] = dofs[size_t(i)] >= 0 ? u[dofs[size_t(i)]] : 0.0;
-      ShellRemainderKernel::remainder(kernel.rest(e), ue, re);
-      for (int i = 0; i < 21; ++i)
-        if (dofs[size_t(i)] >= 0) out[dofs[size_t(i)]] += re[i];
-    }
-    return out;
-  };
+  auto rho = [&](const Eigen::VectorXd& u) { return kernel.remainder_in_full_space(u); };
   const double h = model.material.thickness;
   const int nv3 = 3 * model.mesh.num_vertices();
   auto S = [&](const Eigen::VectorXd& a) {
