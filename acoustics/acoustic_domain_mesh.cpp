@@ -123,9 +123,7 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
     if (plan.vertex_used[size_t(v)])
       plan.bounding_radius =
           std::max(plan.bounding_radius, (object.vertices.row(v).transpose() - spec.center).norm());
-  double edge_sum = 0;
-  for (const auto& e : topo.edges) edge_sum += (object.vertices.row(e.v0) - object.vertices.row(e.v1)).norm();
-  plan.mean_edge = edge_sum / double(topo.edges.size());
+  plan.mean_edge = mean_edge_length(object, topo);
   plan.object_area = surface_area(object);
 
   // Connected components, each with its orientation (the sign of its enclosed volume).

@@ -91,15 +91,6 @@ const char* to_string(MeshPath path) {
   return "?";
 }
 
-namespace {
-double mean_edge_length(const TriMesh& mesh) {
-  const EdgeTopology topo = build_edge_topology(mesh);
-  double sum = 0;
-  for (const auto& e : topo.edges) sum += (mesh.vertices.row(e.v0) - mesh.vertices.row(e.v1)).norm();
-  return topo.edges.empty() ? 0.0 : sum / double(topo.edges.size());
-}
-}  // namespace
-
 double modal_surface_wavelength(const TriMesh& mesh, const RowMatrixX3d& shape) {
   RowMatrixX3d vertex_normal = RowMatrixX3d::Zero(mesh.num_vertices(), 3);
   for (int t = 0; t < mesh.num_triangles(); ++t) {
@@ -490,7 +481,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     const TriMesh* surface = &radiator.surface;
     if (radiator.open_screen && structural_wavelength > 0 && !options.keep_object_triangles) {  // 0: unknown
       const double h_surface = std::min({P.max_layer_ratio * a, structural_wavelength / 8, h_simplex});
-      if (h_surface > 2 * mean_edge_length(radiator.surface)) {
+      if (h_surface > 2 * mean_edge_length(radiator.surface, build_edge_topology(radiator.surface))) {
         acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
         surface = &acoustic_surface;
         spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", h_surface * 1e3,

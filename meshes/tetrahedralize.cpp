@@ -429,8 +429,7 @@ TetMesh tetrahedralize(const TriMesh& input, const TetMeshOptions& options) {
       for (int t : comp_tris[size_t(i)]) std::swap(surface.triangles(t, 1), surface.triangles(t, 2));
 
   // ---- size: edge targets from the wall thickness (ray casts), then bisection ----
-  double mean_edge = 0;
-  for (const auto& e : topo.edges) mean_edge += (vtx(input, e.v0) - vtx(input, e.v1)).norm() / double(topo.edges.size());
+  const double mean_edge = mean_edge_length(input, topo);
   const double h_max = options.max_edge_length > 0 ? options.max_edge_length : mean_edge;
   if (!(h_max > 0) || !std::isfinite(h_max))
     throw InputError(who + ": max edge length " + num(h_max) + " is not positive", "give --max-edge in metres");

@@ -54,6 +54,12 @@ EdgeTopology build_edge_topology(const TriMesh& mesh) {
   return topo;
 }
 
+double mean_edge_length(const TriMesh& mesh, const EdgeTopology& topo) {
+  double sum = 0;
+  for (const auto& e : topo.edges) sum += (mesh.vertices.row(e.v0) - mesh.vertices.row(e.v1)).norm();
+  return topo.edges.empty() ? 0.0 : sum / double(topo.edges.size());
+}
+
 double surface_area(const TriMesh& mesh) {
   double area = 0;
   for (int t = 0; t < mesh.num_triangles(); ++t) {

@@ -32,6 +32,8 @@ struct EdgeTopology {
 // Builds the edge topology. Assumes a manifold mesh (check_mesh first): throws InputError
 // naming the first edge shared by three or more triangles otherwise.
 EdgeTopology build_edge_topology(const TriMesh& mesh);
+// Mean length of the mesh's edges, each counted once (topo = build_edge_topology(mesh)); 0 for none.
+double mean_edge_length(const TriMesh& mesh, const EdgeTopology& topo);
 
 double surface_area(const TriMesh& mesh);
 // Signed volume enclosed by a closed mesh (positive when outward oriented).

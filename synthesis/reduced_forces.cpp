@@ -412,17 +412,15 @@ __attribute__((target("avx2,fma"))) void scatter_avx2(const float* B, int n, int
 // reports as a false positive; silenced for these functions only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-template <class T>
-__attribute__((target("avx512f,avx512vl"))) inline __m512d load8(const T* p, __mmask8 m) {
-  if constexpr (std::is_same_v<T, float>) return _mm512_cvtps_pd(_mm256_maskz_loadu_ps(m, p));
-  else return _mm512_maskz_loadu_pd(m, p);
+// (float rows on AVX-512 go through gather_avx512_f32 below.)
+__attribute__((target("avx512f,avx512vl"))) inline __m512d load8(const double* p, __mmask8 m) {
+  return _mm512_maskz_loadu_pd(m, p);
 }
 
-template <class T>
-__attribute__((target("avx512f,avx512vl"))) void gather_avx512(const T* B, int n, int r, const double* q, double* out) {
+__attribute__((target("avx512f,avx512vl"))) void gather_avx512(const double* B, int n, int r, const double* q, double* out) {
   int j = 0;
   for (; j + 4 <= n; j += 4) {
-    const T *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    const double *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
     __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
     for (int k = 0; k < r; k += 8) {
       const __mmask8 m = r - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (r - k)) - 1);
@@ -436,7 +434,7 @@ __attribute__((target("avx512f,avx512vl"))) void gather_avx512(const T* B, int n
     out[j + 2] = _mm512_reduce_add_pd(a2), out[j + 3] = _mm512_reduce_add_pd(a3);
   }
   for (; j < n; ++j) {
-    const T* b = B + size_t(j) * r;
+    const double* b = B + size_t(j) * r;
     __m512d a = _mm512_setzero_pd();
     for (int k = 0; k < r; k += 8) {
       const __mmask8 m = r - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (r - k)) - 1);
@@ -592,8 +590,9 @@ const bool kHaveAvx512 = cpu_has("avx512");
 
 template <class T>
 void gather_rows(const T* B, int n, int r, const double* q, double* out) {
-  if (kHaveAvx512) gather_avx512(B, n, r, q, out);
-  else if (kHaveAvx2) gather_avx2(B, n, r, q, out);
+  if constexpr (std::is_same_v<T, double>)
+    if (kHaveAvx512) return gather_avx512(B, n, r, q, out);
+  if (kHaveAvx2) gather_avx2(B, n, r, q, out);
   else gather_scalar(B, n, r, q, out);
 }
 // A cubature point's gather: float rows on AVX-512 use float arithmetic, with qf = float(q).

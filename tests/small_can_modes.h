@@ -8,6 +8,7 @@
 #include "meshes/generators.h"
 #include "modal/material.h"
 #include "modal/shell_modes.h"
+#include "synthesis/object_dynamics.h"
 
 namespace shellsound::testing_helpers {
 
@@ -32,6 +33,24 @@ inline double linear_peak_deflection(const ModalModel& m, const Eigen::VectorXd&
     peak = std::max(peak, u.norm());
   }
   return peak;
+}
+
+// An inward radial impulse at `vertex` (default: the vertex nearest the middle of the small can's
+// wall, z = 0.04 m, y = 0), scaled so that the linear peak deflection is `deflection`: it
+// excites most of the can's modes.
+inline ModalImpulse wall_strike(const ModalModel& m, double deflection, int vertex = -1) {
+  if (vertex < 0) {
+    double best = 1e9;
+    for (int v = 0; v < m.mesh.num_vertices(); ++v) {
+      const Eigen::Vector3d x = m.mesh.vertices.row(v);
+      const double d = std::abs(x.z() - 0.04) + std::abs(std::hypot(x.x(), x.y()) - 0.04) + std::abs(x.y());
+      if (d < best) best = d, vertex = v;
+    }
+  }
+  const Eigen::Vector3d x = m.mesh.vertices.row(vertex);
+  ModalImpulse j = modal_impulse(m, vertex, -Eigen::Vector3d(x.x(), x.y(), 0).normalized(), 0.0);
+  j.modal *= deflection / linear_peak_deflection(m, j.modal);
+  return j;
 }
 
 }  // namespace shellsound::testing_helpers

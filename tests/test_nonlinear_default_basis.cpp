@@ -21,20 +21,8 @@ namespace {
 
 using testing_helpers::linear_peak_deflection;
 
-// An inward radial impulse at the vertex nearest the middle of the wall (z = 0.04 m, y = 0),
-// scaled so that the linear peak deflection is `deflection`: it excites most of the can's modes.
-ModalImpulse strike(const ModalModel& m, double deflection) {
-  int vertex = 0;
-  double best = 1e9;
-  for (int v = 0; v < m.mesh.num_vertices(); ++v) {
-    const Eigen::Vector3d x = m.mesh.vertices.row(v);
-    const double d = std::abs(x.z() - 0.04) + std::abs(std::hypot(x.x(), x.y()) - 0.04) + std::abs(x.y());
-    if (d < best) best = d, vertex = v;
-  }
-  const Eigen::Vector3d x = m.mesh.vertices.row(vertex);
-  ModalImpulse j = modal_impulse(m, vertex, -Eigen::Vector3d(x.x(), x.y(), 0).normalized(), 0.0);
-  j.modal *= deflection / linear_peak_deflection(m, j.modal);
-  return j;
+ModalImpulse strike(const ModalModel& m, double deflection, int vertex = -1) {
+  return testing_helpers::wall_strike(m, deflection, vertex);
 }
 
 constexpr int kRate = 44100;

@@ -68,22 +68,8 @@ ModalOscillators oscillators(const ModalModel& m, bool damped) {
 
 using testing_helpers::linear_peak_deflection;
 
-// An inward radial impulse at the vertex nearest the middle of the wall, scaled so that the
-// linear peak deflection is `deflection`.
 ModalImpulse strike(const ModalModel& m, double deflection, int vertex = -1) {
-  if (vertex < 0) {
-    double best = 1e9;
-    for (int v = 0; v < m.mesh.num_vertices(); ++v) {
-      const Eigen::Vector3d x = m.mesh.vertices.row(v);
-      const double d = std::abs(x.z() - 0.04) + std::abs(std::hypot(x.x(), x.y()) - 0.04) + std::abs(x.y());
-      if (d < best) best = d, vertex = v;
-    }
-  }
-  const Eigen::Vector3d x = m.mesh.vertices.row(vertex);
-  const Eigen::Vector3d dir = -Eigen::Vector3d(x.x(), x.y(), 0).normalized();
-  ModalImpulse j = modal_impulse(m, vertex, dir, 0.0);
-  j.modal *= deflection / linear_peak_deflection(m, j.modal);
-  return j;
+  return testing_helpers::wall_strike(m, deflection, vertex);
 }
 
 double rel_l2(const std::vector<double>& a, const std::vector<double>& b) {
