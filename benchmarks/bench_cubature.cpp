@@ -110,13 +110,16 @@ int main(int argc, char** argv) {
   std::vector<int> used;
   {
     const ShellRemainderKernel kernel(model);
+    // The stored rows: slots 3..20 (the first vertex's rows are subtracted from the other
+    // vertices' and not stored, synthesis/reduced_forces.cpp).
     for (int e : rule.elements)
-      for (int i = 0; i < 21; ++i)
+      for (int i = 3; i < 21; ++i)
         if (kernel.element_dofs(e)[size_t(i)] >= 0) ++rows, used.push_back(kernel.element_dofs(e)[size_t(i)]);
   }
   std::sort(used.begin(), used.end());
   const long distinct = long(std::unique(used.begin(), used.end()) - used.begin());
   const double arena_mb = double(rows) * r * 8 / 1e6;
+  const double arena32_mb = double(rows) * ((r + 15) / 16 * 16) * 4 / 1e6;  // rows padded to 64-byte lines
   const double rest_mb = double(C) * sizeof(ShellElementRest) / 1e6;
   std::printf("fastest batches: exact %.3f ms, cubature %.3f ms (float64), %.3f ms (float32): ratios %.1f x, %.1f x\n",
               1e3 * b_exact, 1e3 * b_cub, 1e3 * b_cub32, b_exact / b_cub, b_exact / b_cub32);
@@ -133,7 +136,7 @@ int main(int argc, char** argv) {
               t_cub * 44100, t_cub32 * 44100);
   std::printf("cubature data           %9.2f MB of U rows in float64 (%d rows x r), %.2f MB in float32, + %.2f MB "
               "rest data\n",
-              arena_mb, rows, arena_mb / 2, rest_mb);
+              arena_mb, rows, arena32_mb, rest_mb);
   std::printf("                          %ld of the %d rows are distinct dofs (points sharing vertices or edges)\n",
               distinct, rows);
   std::printf("float32 vs float64 rows: relative force difference %.2e\n", (f32 - fc).norm() / fc.norm());

@@ -23,7 +23,7 @@ struct ObjectDynamicsOptions {
   ListenerSum sum = ListenerSum::phase_correct;
   bool radiation_damping = true;  // add the maps' d_rad,i
   const CubatureRule* cubature = nullptr;  // nonlinear synthesis with this rule (already checked against the model)
-  // float32 rows by default: 2.6× faster at r = 200, C = 800, force within 1e-4 of float64
+  // float32 rows by default: 3× faster at r = 200, C = 800, force within 1e-5 of float64
   // (synthesis/reduced_forces.h, tests ReducedForces.Float32RowsStayCloseAndConsistent and
   // NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
   CubatureStorage cubature_storage = CubatureStorage::float32;

@@ -487,30 +487,24 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) inline void add16(double* f
                           _mm512_add_pd(_mm512_maskz_loadu_pd(m1, f + 8), _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1))));
 }
 
-__attribute__((target("avx512f,avx512vl,avx512dq"))) void gather_avx512_f32(const float* B, int n, int r, const float* qf,
-                                                                          double* out) {
+__attribute__((target("avx512f,avx512vl,avx512dq"))) void gather_avx512_f32(const float* B, int n, int r, size_t ld,
+                                                                          const float* qf, double* out) {
   int j = 0;
-  // Seven rows at a time (an interior element's 21 rows in three passes): seven independent
-  // accumulators, one load of q per seven rows.
-  for (; j + 7 <= n; j += 7) {
-    const float* b = B + size_t(j) * r;
-    __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0;
+  // Nine rows at a time (an interior element's 18 rows in two passes): nine independent
+  // accumulators, one load of q per nine rows.
+  for (; j + 9 <= n; j += 9) {
+    const float* b = B + size_t(j) * ld;
+    __m512 a[9];
+    for (int i = 0; i < 9; ++i) a[i] = _mm512_setzero_ps();
     for (int k = 0; k < r; k += 16) {
       const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
       const __m512 qv = _mm512_maskz_loadu_ps(m, qf + k);
-      a0 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + k), qv, a0);
-      a1 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + r + k), qv, a1);
-      a2 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 2 * size_t(r) + k), qv, a2);
-      a3 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 3 * size_t(r) + k), qv, a3);
-      a4 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 4 * size_t(r) + k), qv, a4);
-      a5 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 5 * size_t(r) + k), qv, a5);
-      a6 = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + 6 * size_t(r) + k), qv, a6);
+      for (int i = 0; i < 9; ++i) a[i] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, b + size_t(i) * ld + k), qv, a[i]);
     }
-    out[j] = sum16(a0), out[j + 1] = sum16(a1), out[j + 2] = sum16(a2), out[j + 3] = sum16(a3);
-    out[j + 4] = sum16(a4), out[j + 5] = sum16(a5), out[j + 6] = sum16(a6);
+    for (int i = 0; i < 9; ++i) out[j + i] = sum16(a[i]);
   }
   for (; j + 4 <= n; j += 4) {
-    const float *b0 = B + size_t(j) * r, *b1 = b0 + r, *b2 = b1 + r, *b3 = b2 + r;
+    const float *b0 = B + size_t(j) * ld, *b1 = b0 + ld, *b2 = b1 + ld, *b3 = b2 + ld;
     __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
     for (int k = 0; k < r; k += 16) {
       const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
@@ -523,7 +517,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) void gather_avx512_f32(cons
     out[j] = sum16(a0), out[j + 1] = sum16(a1), out[j + 2] = sum16(a2), out[j + 3] = sum16(a3);
   }
   for (; j < n; ++j) {
-    const float* b = B + size_t(j) * r;
+    const float* b = B + size_t(j) * ld;
     __m512 a = _mm512_setzero_ps();
     for (int k = 0; k < r; k += 16) {
       const __mmask16 m = r - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (r - k)) - 1);
@@ -533,15 +527,15 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) void gather_avx512_f32(cons
   }
 }
 
-__attribute__((target("avx512f,avx512vl,avx512dq"))) void scatter_avx512_f32(const float* B, int n, int r, const double* c,
-                                                                           double* f) {
+__attribute__((target("avx512f,avx512vl,avx512dq"))) void scatter_avx512_f32(const float* B, int n, int r, size_t ld,
+                                                                           const double* c, double* f) {
   __m512 cf[21];
   for (int j = 0; j < n; ++j) cf[j] = _mm512_set1_ps(float(c[j]));
   int k = 0;
   for (; k + 64 <= r; k += 64) {
     __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
     for (int j = 0; j < n; ++j) {
-      const float* b = B + size_t(j) * r + k;
+      const float* b = B + size_t(j) * ld + k;
       a0 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b), a0);
       a1 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b + 16), a1);
       a2 = _mm512_fmadd_ps(cf[j], _mm512_loadu_ps(b + 32), a2);
@@ -554,11 +548,11 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) void scatter_avx512_f32(con
     __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0;
     int j = 0;
     for (; j + 3 <= n; j += 3) {
-      a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * r + k), a0);
-      a1 = _mm512_fmadd_ps(cf[j + 1], _mm512_maskz_loadu_ps(m, B + size_t(j + 1) * r + k), a1);
-      a2 = _mm512_fmadd_ps(cf[j + 2], _mm512_maskz_loadu_ps(m, B + size_t(j + 2) * r + k), a2);
+      a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * ld + k), a0);
+      a1 = _mm512_fmadd_ps(cf[j + 1], _mm512_maskz_loadu_ps(m, B + size_t(j + 1) * ld + k), a1);
+      a2 = _mm512_fmadd_ps(cf[j + 2], _mm512_maskz_loadu_ps(m, B + size_t(j + 2) * ld + k), a2);
     }
-    for (; j < n; ++j) a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * r + k), a0);
+    for (; j < n; ++j) a0 = _mm512_fmadd_ps(cf[j], _mm512_maskz_loadu_ps(m, B + size_t(j) * ld + k), a0);
     add16(f + k, _mm512_add_ps(_mm512_add_ps(a0, a1), a2), m);
   }
 }
@@ -595,17 +589,26 @@ void gather_rows(const T* B, int n, int r, const double* q, double* out) {
   if (kHaveAvx2) gather_avx2(B, n, r, q, out);
   else gather_scalar(B, n, r, q, out);
 }
-// A cubature point's gather: float rows on AVX-512 use float arithmetic, with qf = float(q).
+// The row stride of a cubature point's rows: float rows on AVX-512 start on 64-byte lines (r
+// rounded up to 16 values), so that no 16-lane load straddles two lines; otherwise r.
 template <class T>
-void gather_point(const T* B, int n, int r, const double* q, const float* qf, double* out) {
+size_t cubature_row_stride(int r) {
+  if (std::is_same_v<T, float> && kHaveAvx512) return (size_t(r) + 15) / 16 * 16;
+  return size_t(r);
+}
+// A cubature point's gather: float rows on AVX-512 use float arithmetic, with qf = float(q).
+// ld is cubature_row_stride<T>(r).
+template <class T>
+void gather_point(const T* B, int n, int r, size_t ld, const double* q, const float* qf, double* out) {
   if constexpr (std::is_same_v<T, float>)
-    if (kHaveAvx512) return gather_avx512_f32(B, n, r, qf, out);
+    if (kHaveAvx512) return gather_avx512_f32(B, n, r, ld, qf, out);
   gather_rows(B, n, r, q, out);
 }
+// f += Bᵀ c; ld as for gather_point (the rows of the exact remainder's U have stride r).
 template <class T>
-void scatter_rows(const T* B, int n, int r, const double* c, double* f) {
+void scatter_rows(const T* B, int n, int r, const double* c, double* f, size_t ld = 0) {
   if (kHaveAvx512) {
-    if constexpr (std::is_same_v<T, float>) scatter_avx512_f32(B, n, r, c, f);
+    if constexpr (std::is_same_v<T, float>) scatter_avx512_f32(B, n, r, ld ? ld : size_t(r), c, f);
     else scatter_avx512(B, n, r, c, f);
   }
   else if (kHaveAvx2) scatter_avx2(B, n, r, c, f);
@@ -731,9 +734,18 @@ class ExactRemainder final : public ReducedRemainder {
 
 // ---------------------------------------------------------------------------------------------
 // The cubature remainder. Layout: arena_ holds, point after point, that point's used rows of U
-// (n_p ≤ 21 rows × r doubles, row-major, 64-byte aligned starts); rest_ the points' rest data in
+// (n_p ≤ 18 rows × r values, row-major, 64-byte aligned starts); rest_ the points' rest data in
 // the same order; slots_ which local slot each row feeds. One evaluation streams arena_ once.
+//
+// The rows are stored relative to the element's first vertex: for vertex slot s, U_s − U_{s mod 3}
+// (slots 0–2 are that vertex's x, y, z), so the element sees u' = u − t with t its first vertex's
+// displacement. Nothing changes in exact arithmetic: the element energy is invariant under
+// translation, K_e annihilates translations, so ρ(u') = ρ(u), and Σ_{s ≡ c} ρ_s = 0 for each
+// component c, so Σ_s U_sᵀ ρ_s = Σ_{s ≥ 3} (U_s − U_{s mod 3})ᵀ ρ_s. Slots 0–2 are then zero and
+// not stored: 18 rows instead of 21, 14 % less to stream per evaluation. The differences of
+// neighbouring rows are also smaller than the rows, so float32 rounds them less in absolute terms.
 // ---------------------------------------------------------------------------------------------
+constexpr int kFirstStoredSlot = 3;  // slots 0..2 (first vertex) are zero in the relative rows
 template <class T>
 class CubatureRemainder final : public ReducedRemainder {
  public:
@@ -778,9 +790,9 @@ class CubatureRemainder final : public ReducedRemainder {
       pt.weight = rule.weights[p];
       pt.offset = total;
       const std::array<int, 21>& dofs = kernel.element_dofs(e);
-      for (int slot = 0; slot < 21; ++slot)
+      for (int slot = kFirstStoredSlot; slot < 21; ++slot)
         if (dofs[size_t(slot)] >= 0) pt.slots[pt.rows++] = slot;
-      total += (size_t(pt.rows) * size_t(r_) + stride_align - 1) / stride_align * stride_align;
+      total += (size_t(pt.rows) * ld_ + stride_align - 1) / stride_align * stride_align;
       points_.push_back(pt);
       rest_.push_back(kernel.rest(e));
     }
@@ -792,8 +804,12 @@ class CubatureRemainder final : public ReducedRemainder {
       const std::array<int, 21>& dofs = kernel.element_dofs(elements[p]);
       T* B = arena_ + points_[p].offset;
       for (int j = 0; j < points_[p].rows; ++j) {
-        const int dof = dofs[size_t(points_[p].slots[j])];
-        for (int k = 0; k < r_; ++k) B[size_t(j) * size_t(r_) + size_t(k)] = T(basis.U(dof, k));
+        const int slot = points_[p].slots[j], dof = dofs[size_t(slot)];
+        // Vertex slots relative to the element's first vertex (slots 0–2: its x, y, z); the
+        // director angles (slots 18–20) as they are.
+        const int origin = slot < 18 ? dofs[size_t(slot % 3)] : -1;
+        for (int k = 0; k < r_; ++k)
+          B[size_t(j) * ld_ + size_t(k)] = T(basis.U(dof, k) - (origin >= 0 ? basis.U(origin, k) : 0.0));
       }
     }
   }
@@ -809,16 +825,17 @@ class CubatureRemainder final : public ReducedRemainder {
       for (size_t b = 0; b < batches_.packed.size(); ++b) {
         for (int l = 0; l < 8; ++l) {
           const Point& pt = points_[8 * b + size_t(l)];
-          gather_point(arena_ + pt.offset, pt.rows, r_, q.data(), qf.data(), rows);  // 21 rows, slots 0..20
-          for (int j = 0; j < 21; ++j) u8[j].v[l] = rows[j];
+          gather_point(arena_ + pt.offset, pt.rows, r_, ld_, q.data(), qf.data(), rows);  // 18 rows, slots 3..20
+          for (int j = 0; j < kFirstStoredSlot; ++j) u8[j].v[l] = 0.0;
+          for (int j = kFirstStoredSlot; j < 21; ++j) u8[j].v[l] = rows[j - kFirstStoredSlot];
         }
         packed_element_remainder(batches_.packed[b], u8, force ? rho8 : nullptr, &V8);
         for (int l = 0; l < 8; ++l) V += points_[8 * b + size_t(l)].weight * V8.v[l];
         if (!force) continue;
         for (int l = 0; l < 8; ++l) {
           const Point& pt = points_[8 * b + size_t(l)];
-          for (int j = 0; j < 21; ++j) c[j] = pt.weight * rho8[j].v[l];
-          scatter_rows(arena_ + pt.offset, pt.rows, r_, c, force->data());
+          for (int j = kFirstStoredSlot; j < 21; ++j) c[j - kFirstStoredSlot] = pt.weight * rho8[j].v[l];
+          scatter_rows(arena_ + pt.offset, pt.rows, r_, c, force->data(), ld_);
         }
       }
       p = 8 * batches_.packed.size();
@@ -826,7 +843,7 @@ class CubatureRemainder final : public ReducedRemainder {
     for (; p < points_.size(); ++p) {
       const Point& pt = points_[p];
       const T* B = arena_ + pt.offset;
-      gather_point(B, pt.rows, r_, q.data(), qf.data(), rows);
+      gather_point(B, pt.rows, r_, ld_, q.data(), qf.data(), rows);
       // Ask for the next point's rows now, so that memory works while the kernel computes.
       if (p + 1 < points_.size()) prefetch_points(p + 1, 1);
       for (int i = 0; i < 21; ++i) u[i] = 0.0;
@@ -834,7 +851,7 @@ class CubatureRemainder final : public ReducedRemainder {
       V += pt.weight * ShellRemainderKernel::remainder(rest_[p], u, force ? rho : nullptr);
       if (!force) continue;
       for (int j = 0; j < pt.rows; ++j) c[j] = pt.weight * rho[pt.slots[j]];
-      scatter_rows(B, pt.rows, r_, c, force->data());
+      scatter_rows(B, pt.rows, r_, c, force->data(), ld_);
     }
     return V;
   }
@@ -850,12 +867,13 @@ class CubatureRemainder final : public ReducedRemainder {
   void prefetch_points(size_t first, size_t count) const {
     for (size_t p = first; p < std::min(first + count, points_.size()); ++p) {
       const char* next = reinterpret_cast<const char*>(arena_ + points_[p].offset);
-      const size_t bytes = size_t(points_[p].rows) * size_t(r_) * sizeof(T);
+      const size_t bytes = size_t(points_[p].rows) * ld_ * sizeof(T);
       for (size_t b = 0; b < bytes; b += 64) _mm_prefetch(next + b, _MM_HINT_T1);
     }
   }
 
   int r_;
+  size_t ld_ = cubature_row_stride<T>(r_);  // row stride in the arena
   std::vector<Point> points_;  // in batch order
   ElementBatches batches_;
   std::vector<ShellElementRest> rest_;

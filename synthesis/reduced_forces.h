@@ -141,24 +141,27 @@ struct CubatureRule {
 };
 
 // How the cubature points' rows of U are stored. float32 rounds each entry to float (relative
-// error ≤ 2⁻²⁴ ≈ 6e-8) and halves the memory streamed per evaluation (13.4 MB instead of 26.8 MB
+// error ≤ 2⁻²⁴ ≈ 6e-8) and halves the memory streamed per evaluation (12.0 MB instead of 23.0 MB
 // at r = 200, C = 800). On AVX-512 CPUs the gather and each point's scatter then run in float
 // arithmetic too (16 lanes, no conversions; each point's sums are added into the force in double);
 // elsewhere the arithmetic stays double. The remainder force sums element forces that largely
-// cancel, which amplifies the rounding: measured 3.7e-5 relative to the float64 force on the
-// default can (r = 200), bounded by 1e-4 in the tests (also against the float64 potential's
-// gradient), three orders below the cubature error itself; the energy of a hard hit drifts as
-// with float64 rows (test NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
+// cancel, which amplifies the rounding; storing each element's vertex rows relative to its first
+// vertex (synthesis/reduced_forces.cpp) cut that from 3.7e-5 to 2.8e-6 relative to the float64
+// force on the default can (r = 200). The tests bound it, also against the float64 potential's
+// gradient, far below the cubature error itself; the energy of a hard hit drifts as with float64
+// rows (test NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
 enum class CubatureStorage { float64, float32 };
 
 // Σ_{e in rule} w_e (...) with the per-point data laid out contiguously: for each point, its
-// rows of U (only the used slots, each r values, row-major) in one arena, in point order, and
+// rows of U (only the used slots, its first vertex's rows subtracted from the other vertices'
+// and not stored: 18 rows for an interior element; each r values, row-major, float rows padded
+// to 64-byte lines on AVX-512) in one arena, in point order, and
 // the rest data (ShellElementRest, about 1.5 KB) in a parallel array. The points are ordered in
 // batches of eight interior elements (three flaps), whose rest data is also packed lane by lane
 // for the AVX-512 kernel (synthesis/remainder_kernel.h); boundary elements and the last few go
 // one by one. One pass streams the arena once: per batch, gather u_e = U_e q for its eight
 // points, one packed kernel call, scatter force += w U_eᵀ ρ while those rows are still in L2
-// (8 × 21 × r values: 134 KB in float32 at r = 200).
+// (8 × 18 × 208 values: 120 KB in float32 at r = 200).
 // Throws InputError when the rule was trained for another basis.
 std::unique_ptr<ReducedRemainder> make_cubature_remainder(const ModalModel& model, const ReducedBasis& basis,
                                                           const CubatureRule& rule,

@@ -206,9 +206,10 @@ TEST(ReducedForces, CubatureWithAllElementsAtWeightOneIsExact) {
 TEST(ReducedForces, Float32RowsStayCloseAndConsistent) {
   // Rows of U rounded to float (relative 2⁻²⁴ per entry), and on AVX-512 the gather and the
   // per-point scatter in float arithmetic too: the force moves by far less than any cubature error
-  // (the remainder sums element forces that largely cancel, which amplifies the rounding about a
-  // thousandfold, hence 1e-4 and not 1e-7), and it is the gradient of the float64 potential to
-  // the same 1e-4 (central differences of that potential, which are good to about 1e-9 here).
+  // (the remainder sums element forces that largely cancel, which amplifies the rounding, hence
+  // 1e-5 and not 1e-7; measured 5.5e-6 at 0.1 h with the rows stored relative to each element's
+  // first vertex, 2.3e-5 with absolute rows), and it is the gradient of the float64 potential to
+  // 1e-4 (central differences of that potential, which are good to about 1e-9 here).
   const ModalModel& model = small_can();
   const ReducedBasis basis = modal_basis(model, 0);
   CubatureRule all;
@@ -220,7 +221,8 @@ TEST(ReducedForces, Float32RowsStayCloseAndConsistent) {
     Eigen::VectorXd a, b;
     f64->evaluate(q, &a);
     const double V = f32->evaluate(q, &b);
-    EXPECT_LE((a - b).norm(), 1e-4 * a.norm()) << "peak " << peak << " h";
+    std::printf("peak %.1f h: float32 rows %.2e from float64\n", peak, (a - b).norm() / a.norm());
+    EXPECT_LE((a - b).norm(), 1e-5 * a.norm()) << "peak " << peak << " h";
     EXPECT_GT((a - b).norm(), 0.0) << "float32 storage did not round anything";
     EXPECT_NEAR(V, f64->evaluate(q, nullptr), 1e-5 * V) << "peak " << peak << " h";
     const double delta = 1e-4 * q.norm();
