@@ -65,19 +65,29 @@ FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::Matrix
   }
   const Eigen::MatrixXcd q = h0.cwiseInverse().asDiagonal() * pressure;
 
-  // Column scaling by s_j = max_i x_i^{j-1} makes the condition depend only on radius ratios.
+  // Row weights w_i = 1 / max_d |q_i,d|: each radius's misfit counts relative to the field there,
+  // which is how a map is judged (max_d |p − p_exact| / max_d |p_exact| at each R). Unweighted
+  // in q, the innermost radius dominates at low kR, where a field of degree n grows as x^n: its
+  // misfit, from any wave the M terms cannot hold, then goes into Ψ_1 (n = 3 at ka = 0.1 on the
+  // shells path: 3.2e-2 in the far field against 5.4e-3 at the radii; weighted, 5.4e-3 too).
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(nr);
+  for (Eigen::Index i = 0; i < nr; ++i) {
+    const double largest = q.row(i).cwiseAbs().maxCoeff();
+    if (largest > 0.0) w(i) = 1.0 / largest;
+  }
+  // Column scaling by s_j = max_i w_i x_i^{j-1}.
   Eigen::MatrixXd V(nr, M);
   Eigen::VectorXd scale(M);
   for (Eigen::Index j = 0; j < M; ++j) {
-    for (Eigen::Index i = 0; i < nr; ++i) V(i, j) = std::pow(x(i), double(j));
+    for (Eigen::Index i = 0; i < nr; ++i) V(i, j) = w(i) * std::pow(x(i), double(j));
     scale(j) = V.col(j).maxCoeff();
     V.col(j) /= scale(j);
   }
 
   // V is real: solve the real and imaginary parts of all directions as one real right-hand side.
   Eigen::MatrixXd rhs(nr, 2 * nd);
-  rhs.leftCols(nd) = q.real();
-  rhs.rightCols(nd) = q.imag();
+  rhs.leftCols(nd) = (w.asDiagonal() * q.real()).eval();
+  rhs.rightCols(nd) = (w.asDiagonal() * q.imag()).eval();
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(V);
   const Eigen::MatrixXd c = qr.solve(rhs);
 

@@ -17,15 +17,19 @@ struct FfatFit {
   double relative_residual = 0.0;
   // max_d ||r_d|| / ||p_d|| over the directions with ||p_d|| > 0.
   double direction_residual = 0.0;
-  // 2-norm condition number σ_max/σ_min of the column-scaled Vandermonde matrix; depends only
-  // on the radius ratios and M (formulas.md §2.4's table).
+  // 2-norm condition number σ_max/σ_min of the row-weighted, column-scaled Vandermonde matrix
+  // the fit solves. For a field whose q is the same size at every radius (unit weights) it
+  // depends only on the radius ratios and M (formulas.md §2.4's table).
   double condition = 0.0;
 };
 
 // Fits M = `terms` coefficients for every direction. radii: the nR >= M+1 sample radii (any
-// order, distinct, > 0); pressure: [nR, D], p(R_i, direction d). The matrix V_ij = x_i^{j-1}/s_j,
-// s_j = max_i x_i^{j-1}, is the same for every direction: one column-pivoted QR solves all of
-// them (unweighted least squares in q, formulas.md §2.4), then Ψ_j = c_j / s_j.
+// order, distinct, > 0); pressure: [nR, D], p(R_i, direction d). Least squares in q weighted
+// per radius, w_i = 1 / max_d |q_i,d|, so that each radius's misfit counts relative to the field
+// there (the measure a map is judged by; formulas.md §2.4 lists the unweighted fit and the one
+// weighted by |h_0|², both of which let the near radii dominate at low kR and bias Ψ_1). The
+// matrix V_ij = w_i x_i^{j-1}/s_j, s_j = max_i w_i x_i^{j-1}, is the same for every direction: one
+// column-pivoted QR solves all of them, then Ψ_j = c_j / s_j.
 // Throws InputError for nR < M+1, M < 1, non-positive, non-finite or duplicate radii, a wrong
 // number of rows, non-finite samples or k <= 0.
 FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms);

@@ -399,6 +399,8 @@ struct ValidateArgs {
   int gmsh_triangles = 10000;
   std::vector<std::string> presets, paths;  // spheres: subsets of the study
   std::vector<double> ka;
+  std::vector<int> orders;      // spheres: n values (m as in the study's table)
+  int sphere_triangles = 20480; // spheres: the generic path's sphere
   std::string model_path;  // surrogate: an open shell's modal model
   int mode = 0;
   double thickness = 4e-3;
@@ -422,6 +424,11 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
   cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
   cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
+  cmd->add_option("--orders", v.orders, "spheres: orders n to run (default 0 1 2 3; m = 0, 0, 1, 2)")
+      ->check(CLI::Range(0, 3));
+  cmd->add_option("--sphere-triangles", v.sphere_triangles, "spheres: triangles of the generic path's geodesic sphere")
+      ->capture_default_str()
+      ->check(CLI::Range(80, 2000000));
   cmd->add_option("--model", v.model_path, "surrogate: an open shell's modal model (*.modes.h5)");
   cmd->add_option("--mode", v.mode, "surrogate: the mode to transfer")->capture_default_str();
   cmd->add_option("--thickness", v.thickness, "surrogate: first thickness (m), halved each step")->capture_default_str();
@@ -466,6 +473,11 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       SphereStudyOptions o;
       if (!v.presets.empty()) o.presets = v.presets;
       if (!v.ka.empty()) o.ka = v.ka;
+      if (!v.orders.empty()) {
+        o.orders.clear();
+        for (int n : v.orders) o.orders.push_back({n, n == 0 ? 0 : n - 1});
+      }
+      o.generic_sphere_triangles = v.sphere_triangles;
       if (!v.paths.empty()) {
         o.paths.clear();
         for (const auto& p : v.paths) o.paths.push_back(acoustics::parse_mesh_path(p));

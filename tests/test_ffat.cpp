@@ -184,6 +184,48 @@ TEST(FfatFit, OrderThreeSphereNeedsFourTerms) {
   EXPECT_GT(fit3.relative_residual, 1e-3);
 }
 
+TEST(FfatFit, NearFieldWaveBeyondTheTermsDoesNotBiasTheFarField) {
+  // ka = 0.1, n = 3, radii from 1.25a out to kR = 20 (the transfer's low-ka shells): the innermost
+  // samples are 10^4 times the far-field term's size there. Add a degree-5 wave that M = 4 cannot
+  // hold, 1e-3 of the field at the innermost radius (what FEM error leaves in an expansion) and
+  // negligible in the far field. Weighted per radius, the fit keeps Ψ_1 to the contamination's
+  // level (3.2e-4); unweighted in q it put the innermost radius's misfit into Ψ_1 (2.6e-2 here).
+  const Medium air;
+  SphereRadiator s3, s5;
+  s3.n = 3, s3.m = 2, s3.radius = 0.1;
+  s5.n = 5, s5.m = -1, s5.radius = 0.1;
+  const double omega = 0.1 / s3.radius * air.sound_speed, k = omega / air.sound_speed;
+  const int nt = 9, np = 16;
+  const auto dirs = ffat_grid_directions(nt, np);
+  const auto theta = ffat_theta_grid(nt), phi = ffat_phi_grid(np);
+  const auto radii = geometric_radii(1.25 * s3.radius, std::pow(160.0, 1.0 / 7), 8);  // 1.25a .. 200a
+  const Eigen::MatrixXcd p3 = sample(s3, air, omega, radii, dirs), p5 = sample(s5, air, omega, radii, dirs);
+  const double eps = 1e-3 * p3.row(0).cwiseAbs().maxCoeff() / p5.row(0).cwiseAbs().maxCoeff();
+  const FfatFit fit = fit_ffat(k, radii, p3 + eps * p5, 4);
+  double scale = 0.0, err = 0.0;
+  for (int i = 0; i < nt; ++i)
+    for (int l = 0; l < np; ++l) {
+      const cd want = exact_psi(s3, air, omega, 1, theta[size_t(i)], phi[size_t(l)]) +
+                      eps * exact_psi(s5, air, omega, 1, theta[size_t(i)], phi[size_t(l)]);
+      scale = std::max(scale, std::abs(want));
+      err = std::max(err, std::abs(fit.psi(0, i * np + l) - want));
+    }
+  std::printf("far-field error with a 1e-3 degree-5 wave: %.2e (condition %.1f)\n", err / scale, fit.condition);
+  EXPECT_LT(err, 1e-2 * scale);
+  // At every radius the map errs no more than the wave it leaves out.
+  for (size_t i = 0; i < radii.size(); ++i) {
+    const double x = 1 / (k * radii[i]);
+    double worst = 0;
+    for (Eigen::Index d = 0; d < p3.cols(); ++d) {
+      cd sum = 0;
+      for (int j = 0; j < 4; ++j) sum += fit.psi(j, d) * std::pow(x, j);
+      worst = std::max(worst, std::abs(spherical_hankel1(0, k * radii[i]) * sum - p3(Eigen::Index(i), d) -
+                                       eps * p5(Eigen::Index(i), d)));
+    }
+    EXPECT_LT(worst, 2e-3 * p3.row(Eigen::Index(i)).cwiseAbs().maxCoeff()) << "radius " << i;
+  }
+}
+
 TEST(FfatFit, ConditionNumbersMatchTheReferenceTable) {
   // formulas.md §2.4: radius sets in units of a, then the condition for M = 1..5 (0: not listed).
   struct Row {
@@ -198,11 +240,16 @@ TEST(FfatFit, ConditionNumbersMatchTheReferenceTable) {
   int compared = 0;
   for (const Row& row : rows) {
     const auto radii = geometric_radii(row.r0 * a, row.ratio, row.count);
-    const Eigen::MatrixXcd samples = Eigen::MatrixXcd::Ones(row.count, 2);
+    // A field with q = p/h_0 the same at every radius: unit row weights, so the condition is the
+    // column-scaled Vandermonde's of the table.
+    Eigen::MatrixXcd samples(row.count, 2);
+    for (int i = 0; i < row.count; ++i) samples.row(i).setConstant(spherical_hankel1(0, 3.0 * radii[size_t(i)]));
     // The table also lists M = nR (interpolation), which fit_ffat refuses (it needs M+1 radii).
     for (int M = 1; M + 1 <= row.count; ++M) {
       if (row.cond[M - 1] == 0) continue;
-      const double c1 = fit_ffat(3.0, radii, samples, M).condition, c2 = fit_ffat(40.0, radii, samples, M).condition;
+      Eigen::MatrixXcd samples40 = samples;
+      for (int i = 0; i < row.count; ++i) samples40.row(i).setConstant(spherical_hankel1(0, 40.0 * radii[size_t(i)]));
+      const double c1 = fit_ffat(3.0, radii, samples, M).condition, c2 = fit_ffat(40.0, radii, samples40, M).condition;
       EXPECT_NEAR(c1, row.cond[M - 1], 0.2 * row.cond[M - 1]) << "r0 " << row.r0 << " ratio " << row.ratio << " M " << M;
       EXPECT_NEAR(c1, c2, 1e-9 * c1) << "the scaled condition should not depend on k";
       ++compared;

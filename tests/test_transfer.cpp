@@ -84,6 +84,17 @@ TEST(TransferShells, OrderTwoExtraTerm) {
   EXPECT_LE(r.extra_term, 1e-2);
 }
 
+// n = 3 at ka = π with M = n + 2 = 5, reference preset: the fifth term comes out at round-off
+// (measured 4.6e-14). With the standard preset it is 5.7e-2: its expansion keeps FEM-error waves
+// of degree ≥ 4 above its floor (1e-3 of the field at R_s, against the reference's 1e-4), and
+// the fifth term fits them; so this checks the fit on data that holds n + 1 terms (27 s).
+TEST(TransferShells, OrderThreeExtraTerm) {
+  const auto r = run(3, 2, M_PI, "reference", 5);
+  std::printf("n = 3, ka = pi, M = 5: extra term %.2e, far-field error %.2e\n", r.extra_term, r.error_far);
+  expect_map_error_below(r, 1e-2);
+  EXPECT_LE(r.extra_term, 1e-2);
+}
+
 // Hard case: ka = 0.1 with a PML (0.5 a thick) about 1/120 of the wavelength: accurate, and a
 // fit condition <= 1e3.
 TEST(TransferShells, LowKaThinPml) {

@@ -121,6 +121,7 @@ std::vector<SphereTransferResult> run_sphere_study(const SphereStudyOptions& o) 
           c.ka = ka;
           c.preset = preset;
           c.path = path;
+          c.surface_triangles = o.generic_sphere_triangles;
           try {
             out.push_back(run_sphere_transfer_case(c));
             const auto& r = out.back();

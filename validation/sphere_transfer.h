@@ -15,7 +15,7 @@ struct SphereTransferCase {
   std::string preset = "standard";
   acoustics::MeshPath path = acoustics::MeshPath::shells;
   int terms = 0;              // 0: chosen per mode; n + 2 for the extra-term check
-  int surface_triangles = 5120;  // generic path: the sphere as an ordinary triangle mesh
+  int surface_triangles = 5120;   // generic path: the sphere as an ordinary triangle mesh (geodesic)
 };
 
 struct SphereTransferResult {
@@ -41,6 +41,10 @@ struct SphereStudyOptions {
   std::vector<acoustics::MeshPath> paths{acoustics::MeshPath::shells, acoustics::MeshPath::generic};
   std::vector<double> ka{0.1, 0.5, 1.0, 3.141592653589793, 5.0, 10.0};
   std::vector<std::pair<int, int>> orders{{0, 0}, {1, 0}, {2, 1}, {3, 2}};
+  // The generic path's sphere: 20480 triangles, because the path keeps the object's facets and a
+  // coarser sphere's own shape error shows (n = 3 at ka = 1: 1.03e-2 on 5120 triangles, 3.9e-3 on
+  // 20480, whose facets lie 4× closer to the sphere).
+  int generic_sphere_triangles = 20480;
 };
 std::vector<SphereTransferResult> run_sphere_study(const SphereStudyOptions& options);
 std::string sphere_study_markdown(const std::vector<SphereTransferResult>& results);
