@@ -39,7 +39,20 @@ MpiSession::~MpiSession() {
   if (g_started_here && mpi_running()) MPI_Finalize();
 }
 
-void ensure_mpi() { start_mpi(nullptr, nullptr); }
+void ensure_mpi() {
+  // Not launched by mpirun: MPI serves MUMPS on MPI_COMM_SELF only. Open MPI's singleton start
+  // would spawn an orted daemon and probe every transport (0.3–0.5 s measured here, a quarter of a
+  // small transfer command); isolated, with the self transport only, it takes 0.05–0.09 s. A
+  // value the user set is kept (setenv's last argument 0).
+  if (!launched_by_mpirun()) {
+    setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
+    setenv("OMPI_MCA_pml", "ob1", 0);
+    setenv("OMPI_MCA_btl", "self", 0);
+    setenv("OMPI_MCA_osc", "^ucx", 0);
+    setenv("OMPI_MCA_mtl", "^ofi", 0);
+  }
+  start_mpi(nullptr, nullptr);
+}
 
 int mpi_rank() {
   if (!mpi_running()) return 0;

@@ -485,6 +485,8 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       const auto results = run_sphere_study(o);
       md = sphere_study_markdown(results);
       write_text(v.out_dir + "/spheres.csv", sphere_study_csv(results));
+      for (const std::string& png : write_sphere_study_plots(results, v.out_dir))
+        md += "\n![error against time](" + std::filesystem::path(png).filename().string() + ")\n";
     } else if (v.study == "surrogate") {
       if (v.model_path.empty()) throw InputError("validate surrogate needs --model", "pass an open shell's *.modes.h5");
       acoustics::TransferOptions o;

@@ -1,5 +1,7 @@
 #include "validation/sphere_transfer.h"
+#include "validation/error_time_plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -174,6 +176,32 @@ std::string sphere_study_markdown(const std::vector<SphereTransferResult>& resul
     s << line;
   }
   return s.str();
+}
+
+std::vector<std::string> write_sphere_study_plots(const std::vector<SphereTransferResult>& results,
+                                                  const std::string& dir) {
+  std::vector<std::string> written;
+  for (MeshPath path : {MeshPath::shells, MeshPath::generic}) {
+    ErrorTimePlot plot;
+    plot.title = std::string("Exact spheres, ") + to_string(path) + " path: error against time";
+    plot.y_label = "worst error (R_inner, 3a, 5a, 10a, far field)";
+    plot.marker_names = {"n = 0", "n = 1", "n = 2", "n = 3"};
+    plot.target = 1e-2;
+    for (const auto& r : results) {
+      if (r.c.path != path) continue;
+      ErrorTimePoint p;
+      p.seconds = r.seconds;
+      p.error = std::max({r.error_inner, r.error_3a, r.error_5a, r.error_10a, r.error_far});
+      p.series = r.c.preset;
+      p.marker = r.c.n;
+      plot.points.push_back(p);
+    }
+    if (plot.points.empty()) continue;
+    const std::string file = dir + "/error_vs_time_" + to_string(path) + ".png";
+    write_error_time_png(plot, file);
+    written.push_back(file);
+  }
+  return written;
 }
 
 }  // namespace shellsound

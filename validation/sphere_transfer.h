@@ -49,5 +49,10 @@ struct SphereStudyOptions {
 std::vector<SphereTransferResult> run_sphere_study(const SphereStudyOptions& options);
 std::string sphere_study_markdown(const std::vector<SphereTransferResult>& results);
 std::string sphere_study_csv(const std::vector<SphereTransferResult>& results);
+// What accuracy costs: one PNG per mesh path, dir/error_vs_time_<path>.png, of each case's worst
+// error (over R_inner, 3a, 5a, 10a and the far field) against its time, colour = preset,
+// marker = order n, the 1 % target dashed. Returns the files written.
+std::vector<std::string> write_sphere_study_plots(const std::vector<SphereTransferResult>& results,
+                                                  const std::string& dir);
 
 }  // namespace shellsound
