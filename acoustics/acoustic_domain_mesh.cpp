@@ -198,28 +198,6 @@ double cubic_size_integral(const Plan& plan, const AcousticDomainSpec& spec) {
   return integral;
 }
 
-// Saves the gmsh options it changes and restores them when it goes out of scope, so that a
-// caller that shares the gmsh session (GmshSession is reference-counted) keeps its settings.
-class OptionGuard {
- public:
-  void set(const std::string& name, double value) {
-    double old = 0;
-    gmsh::option::getNumber(name, old);
-    saved_.emplace_back(name, old);
-    gmsh::option::setNumber(name, value);
-  }
-  ~OptionGuard() {
-    for (auto it = saved_.rbegin(); it != saved_.rend(); ++it) {
-      try {
-        gmsh::option::setNumber(it->first, it->second);
-      } catch (...) {
-      }
-    }
-  }
-
- private:
-  std::vector<std::pair<std::string, double>> saved_;
-};
 
 // A sphere of radius R about c in gmsh's built-in kernel: six poles, twelve quarter circles and
 // eight octant patches that lie on the sphere exactly. Returns the surface tags.
@@ -403,7 +381,7 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
   std::unordered_map<std::size_t, int> object_vertex_of_tag;  // gmsh node tag -> input vertex
   {
     GmshSession session("shellsound_acoustic_domain");
-    OptionGuard options;
+    GmshOptionGuard options;
     try {
       const bool debug = spdlog::should_log(spdlog::level::debug);
       options.set("General.Terminal", debug ? 1 : 0);

@@ -35,6 +35,22 @@ GmshSession::GmshSession(const std::string& model_name) {
   gmsh::model::add(model_name);
 }
 
+void GmshOptionGuard::set(const std::string& name, double value) {
+  double old = 0;
+  gmsh::option::getNumber(name, old);
+  saved_.emplace_back(name, old);
+  gmsh::option::setNumber(name, value);
+}
+
+GmshOptionGuard::~GmshOptionGuard() {
+  for (auto it = saved_.rbegin(); it != saved_.rend(); ++it) {
+    try {
+      gmsh::option::setNumber(it->first, it->second);
+    } catch (...) {  // a destructor must not throw; the option stays as the caller left it
+    }
+  }
+}
+
 GmshSession::~GmshSession() {
   try {
     gmsh::model::remove();  // gmsh::open may have made a new current model: that is the one to go

@@ -3,6 +3,8 @@
 // Importers weld coincident vertices of STL files (bitwise-equal coordinates) and triangulate
 // polygons; they throw InputError naming the file and line on malformed input.
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "meshes/tri_mesh.h"
 
@@ -21,6 +23,20 @@ class GmshSession {
   ~GmshSession();  // removes gmsh's current model, then finalizes if outermost
   GmshSession(const GmshSession&) = delete;
   GmshSession& operator=(const GmshSession&) = delete;
+};
+
+// Saves the gmsh options it changes and restores them when it goes out of scope, so that a
+// caller that shares the gmsh session (GmshSession is reference-counted) keeps its settings.
+class GmshOptionGuard {
+ public:
+  GmshOptionGuard() = default;
+  GmshOptionGuard(const GmshOptionGuard&) = delete;
+  GmshOptionGuard& operator=(const GmshOptionGuard&) = delete;
+  void set(const std::string& name, double value);
+  ~GmshOptionGuard();
+
+ private:
+  std::vector<std::pair<std::string, double>> saved_;
 };
 
 }  // namespace shellsound

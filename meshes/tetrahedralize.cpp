@@ -85,24 +85,6 @@ struct CoordHash {
   }
 };
 
-class OptionGuard {  // restores the gmsh options it changes (the session may be shared)
- public:
-  void set(const std::string& name, double value) {
-    double old = 0;
-    gmsh::option::getNumber(name, old);
-    saved_.emplace_back(name, old);
-    gmsh::option::setNumber(name, value);
-  }
-  ~OptionGuard() {
-    for (auto it = saved_.rbegin(); it != saved_.rend(); ++it) try {
-        gmsh::option::setNumber(it->first, it->second);
-      } catch (...) {
-      }
-  }
-
- private:
-  std::vector<std::pair<std::string, double>> saved_;
-};
 
 }  // namespace
 
@@ -490,7 +472,7 @@ TetMesh tetrahedralize(const TriMesh& input, const TetMeshOptions& options) {
   std::unordered_map<std::size_t, int> index_of_tag;
   {
     GmshSession session("shellsound_solid");
-    OptionGuard opt;
+    GmshOptionGuard opt;
     try {
       const bool debug = spdlog::should_log(spdlog::level::debug);
       opt.set("General.Terminal", debug ? 1 : 0);

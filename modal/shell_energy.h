@@ -45,6 +45,22 @@ enum class MassModel { lumped, consistent, averaged };
 MassModel parse_mass_model(const std::string& s);  // "lumped" | "consistent" | "averaged"
 std::string to_string(MassModel m);
 
+// The StVK-type quadratic form of a symmetric 2x2 tensor field given by its values s_k on the
+// triangle's edges e_0, e_1, e_2 (e_0 = -(e_1 + e_2)), relative to the rest metric ā:
+//   B = [[s_1, (s_0 - s_1 - s_2)/2], [., s_2]] in the basis (e_1, e_2),  M = ā⁻¹ B,
+//   Q = (1-ν) tr(M²) + ν (tr M)².
+template <class S>
+S edge_form_energy(const S ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
+  const S b11 = ds[1], b22 = ds[2], b12 = 0.5 * (ds[0] - ds[1] - ds[2]);
+  const S m11 = abar_inv(0, 0) * b11 + abar_inv(0, 1) * b12;
+  const S m12 = abar_inv(0, 0) * b12 + abar_inv(0, 1) * b22;
+  const S m21 = abar_inv(1, 0) * b11 + abar_inv(1, 1) * b12;
+  const S m22 = abar_inv(1, 0) * b12 + abar_inv(1, 1) * b22;
+  const S tr = m11 + m22;
+  const S tr_m2 = m11 * m11 + 2.0 * (m12 * m21) + m22 * m22;
+  return (1.0 - nu) * tr_m2 + nu * (tr * tr);
+}
+
 class ShellEnergy {
  public:
   ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending = BendingModel::midedge);

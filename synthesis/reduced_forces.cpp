@@ -27,16 +27,6 @@ namespace {
 // coordinates keep x̄ + u accurate for tiny u). The tests compare them with ShellEnergy.
 // ---------------------------------------------------------------------------------------------
 
-// Q(ε) = (1−ν) tr(M²) + ν (tr M)², M = ā⁻¹ B(ε), B = [[ε_1, (ε_0−ε_1−ε_2)/2], [·, ε_2]] (ShellEnergy).
-double edge_form(const double ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
-  const double b11 = ds[1], b22 = ds[2], b12 = 0.5 * (ds[0] - ds[1] - ds[2]);
-  const double m11 = abar_inv(0, 0) * b11 + abar_inv(0, 1) * b12;
-  const double m12 = abar_inv(0, 0) * b12 + abar_inv(0, 1) * b22;
-  const double m21 = abar_inv(1, 0) * b11 + abar_inv(1, 1) * b12;
-  const double m22 = abar_inv(1, 0) * b12 + abar_inv(1, 1) * b22;
-  const double tr = m11 + m22;
-  return (1.0 - nu) * (m11 * m11 + 2.0 * (m12 * m21) + m22 * m22) + nu * tr * tr;
-}
 
 // The rest setup's bending pass and the element kernels are in synthesis/remainder_kernel.h
 // (bending_forward, bending_backward, element_remainder: one template for the scalar and the
@@ -206,13 +196,13 @@ ShellRemainderKernel::ShellRemainderKernel(const ModalModel& model) {
     for (int i = 0; i < 3; ++i) {
       double v[3] = {0, 0, 0};
       v[i] = 1;
-      Qi[i] = edge_form(v, abar_inv, nu);
+      Qi[i] = edge_form_energy(v, abar_inv, nu);
     }
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
         double v[3] = {0, 0, 0};
         v[i] += 1, v[j] += 1;
-        r.P[i][j] = i == j ? Qi[i] : 0.5 * (edge_form(v, abar_inv, nu) - Qi[i] - Qi[j]);
+        r.P[i][j] = i == j ? Qi[i] : 0.5 * (edge_form_energy(v, abar_inv, nu) - Qi[i] - Qi[j]);
       }
     // ψ̄_k exactly as ShellEnergy's constructor: the angle of this face's rest normal from the
     // shared (mean-normal) director about the edge, so the rest triangle is flat in its frame.
