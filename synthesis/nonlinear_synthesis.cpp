@@ -59,7 +59,9 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
   res.input_energy = 0;
   res.max_energy = 0;
   res.max_remainder_energy = 0;
+  res.extra_sweeps = 0;
   size_t next = 0;
+  double relaxation = 1;  // of the quasi-static sweeps, adapted as they go
   const long long steps = (long long)num_samples * substeps;
   // State at step k: q = q^k, q_prev = q^{k-1}. Output sample n is step k = n·substeps.
   for (long long k = 0; k < steps; ++k) {
@@ -84,13 +86,43 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
     // is a small difference of large terms (on the plate the locked quartic stiffness is 17 times the
     // condensed one), so that lag of one step, a phase error 2ωτ = 0.11 rad in q_d, dissipated 70 % of the
     // energy in four periods and halved the backbone's shift (README, backbone).
-    for (int sweep = 0; sweep < opt.quasi_static_sweeps && !statics.empty(); ++sweep) {
-      remainder(q, &force);
-      for (int i : statics) q[i] = -force[i] / osc.lambda[i];
+    // Relaxed sweeps q_d ← q_d + ω (−r_d(q)/λ_d − q_d): the plain sweep (ω = 1) contracts by
+    // the spectral radius of ∂r_d/∂q_d / λ_d, which a hard hit through many derivatives pushes past
+    // 1 (the small can with the derivatives of 16 at w/h = 4 tripped the energy guard at every
+    // sub-step count). ω halves when a sweep raises the static residual ‖λ_d q_d + r_d(q)‖ and
+    // creeps back towards 1 while sweeps converge; sweeps continue (at most max_extra_sweeps more)
+    // while the residual is above quasi_static_tolerance relative to ‖λ_d q_d‖.
+    auto static_residual = [&]() {
+      double residual = 0, scale = 0;
+      for (int i : statics) {
+        const double e = osc.lambda[i] * q[i] + force[i];
+        residual += e * e;
+        scale += osc.lambda[i] * q[i] * osc.lambda[i] * q[i];
+      }
+      return scale > 0 ? std::sqrt(residual / scale) : 0.0;
+    };
+    auto sweep = [&]() {
+      for (int i : statics) q[i] += relaxation * (-force[i] / osc.lambda[i] - q[i]);
+    };
+    double V = remainder(q, &force);
+    if (!statics.empty()) {
+      double previous = static_residual();
+      const int most =
+          opt.quasi_static_sweeps + (opt.relax_quasi_static && opt.quasi_static_sweeps > 0 ? opt.max_extra_sweeps : 0);
+      for (int k = 0; k < most; ++k) {
+        if (k >= opt.quasi_static_sweeps && !(previous > opt.quasi_static_tolerance)) break;
+        sweep();
+        V = remainder(q, &force);
+        if (k >= opt.quasi_static_sweeps) ++res.extra_sweeps;
+        const double now = static_residual();
+        if (!opt.relax_quasi_static) relaxation = 1;
+        else if (now > previous) relaxation = std::max(0.05, 0.5 * relaxation);
+        else relaxation = std::min(1.0, 1.1 * relaxation);
+        previous = now;
+      }
     }
-    const double V = remainder(q, &force);
     q_next = (a * q.array() + b * q_prev.array() - cf * force.array()).matrix();
-    for (int i : statics) q_next[i] = -force[i] / osc.lambda[i];  // the next step's first guess
+    for (int i : statics) q_next[i] = q[i] + relaxation * (-force[i] / osc.lambda[i] - q[i]);  // the next step's first guess
     if (k % substeps == 0) {
       const long long n = k / substeps;
       // Symmetric quadrature y_k = (q^{k+1}/ε − ε q^{k-1}) / (2 sin θ): exact for a free damped

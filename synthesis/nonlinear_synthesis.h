@@ -40,6 +40,14 @@ struct NonlinearSynthesisOptions {
   // the backbone's shift on the plate (+5.774 % against +5.776 % at 2 and 3 sweeps, w/h = 1);
   // 0 lags them one step, which dissipates energy (70 % in four periods there): tests only.
   int quasi_static_sweeps = 1;
+  // Then more sweeps (each one more evaluation), at most max_extra_sweeps per step, while the
+  // static residual ‖λ_d q_d + r_d(q)‖ / ‖λ_d q_d‖ is above quasi_static_tolerance; and the sweeps
+  // relaxed, q_d ← q_d + ω(−r_d/λ_d − q_d), ω halved whenever a sweep raises the residual (false:
+  // ω = 1 always, the plain sweep, for the tests). 1e-2 costs the default basis 0.001–0.04 extra
+  // sweeps per step on the small can at w/h = 1–8, the derivatives of 16 0.2–0.3 at w/h = 4–8.
+  double quasi_static_tolerance = 1e-2;
+  int max_extra_sweeps = 8;
+  bool relax_quasi_static = true;
   // More listeners: the same motion heard through these transfers as well (one channel each,
   // in NonlinearSynthesisResult::extra_samples), so the integration runs once for all of them.
   std::vector<Eigen::VectorXcd> extra_transfers;
@@ -58,6 +66,7 @@ struct NonlinearSynthesisResult {
   double input_energy = 0, max_energy = 0;
   double max_remainder_energy = 0;   // max V(q) (how nonlinear the motion was)
   int substeps = 1;                  // sub-steps per sample the finished run used
+  long long extra_sweeps = 0;        // quasi-static sweeps beyond quasi_static_sweeps, all steps
 };
 
 // Every dynamic mode must be underdamped (d_i/2 < ω_i); modes above the output Nyquist frequency are

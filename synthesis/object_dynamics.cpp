@@ -92,6 +92,7 @@ std::vector<double> render_object(const ObjectDynamics& d, int num_samples, Rend
     st.substeps = r.substeps;
     st.input_energy = r.input_energy;
     st.max_energy = r.max_energy;
+    st.extra_sweeps_per_step = double(r.extra_sweeps) / (double(num_samples) * r.substeps);
     out = std::move(r.samples);
   }
   if (stats) *stats = st;

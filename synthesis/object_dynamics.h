@@ -63,6 +63,7 @@ void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rul
 struct RenderStats {
   int modes = 0, modes_silent = 0, substeps = 1;  // modes: the modal model's; silent: of those, cannot ring
   int derivative_coordinates = 0;                  // quasi-static augmentation coordinates (nonlinear)
+  double extra_sweeps_per_step = 0;                // their sweeps beyond the first, per time step
   double input_energy = 0, max_energy = 0;
 };
 std::vector<double> render_object(const ObjectDynamics& dynamics, int num_samples, RenderStats* stats = nullptr);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/error.h"
 #include "common/log.h"
 #include "synthesis/cubature.h"
 #include "synthesis/modal_derivatives.h"
@@ -72,7 +73,8 @@ double reduced_fundamental(const ModalModel& m, const ModalImpulse& hit, const P
 // b.U·J in the full space, Rayleigh damping, 44.1 kHz steps) measured 221.330 Hz, −0.006 % of the
 // linear 221.344 Hz (2026-12-15, 468 s at load 5: too slow to rerun here). Measured on the reduced
 // side, exact remainder / cubature (planner settings, seed 1): derivatives of 4 +2.38 % / +2.45 %,
-// of 8 +0.70 % / +1.02 %, of 10 +0.10 % / +0.14 %, of 12 +0.034 % / +0.27 %. Seeds 2–3 move the
+// of 8 +0.70 % / +1.02 %, of 10 +0.10 % / +0.14 % (+0.106 % / +0.188 % since the relaxed sweeps and
+// the relative float32 rows), of 12 +0.034 % / +0.27 %. Seeds 2–3 move the
 // cubature's value of 10 to +0.43 % and +0.31 % (the cubature at tolerance 0.1 adds ±0.4 %).
 // The old default (4) must fail the same check, so the test tells the two apart.
 TEST(NonlinearDefaultBasis, HardHitFundamentalWithinHalfAPercentOfTheFullOrder) {
@@ -94,6 +96,47 @@ TEST(NonlinearDefaultBasis, HardHitFundamentalWithinHalfAPercentOfTheFullOrder) 
   EXPECT_LE(std::abs(exact / f_full - 1), 5e-3);
   EXPECT_LE(std::abs(cubature / f_full - 1), 5e-3);
   EXPECT_GE(old_exact / f_full - 1, 1e-2);  // the old default: the locking the derivatives of 4 leave
+}
+
+// Hard case: a strike at w/h = 4 through 24 modes + the derivatives of the first 16 (basis 160,
+// exact remainder): the quasi-static sweeps' plain fixed point stops contracting there, and the
+// energy guard stopped the render at every sub-step count (16 tried). The relaxed, residual-driven
+// sweeps finish at one sub-step (measured 0.32 extra sweeps per step, about 7 s).
+TEST(NonlinearDefaultBasis, HardHitThroughManyDerivativesStaysStable) {
+  const ModalModel m = testing_helpers::small_can_modes(360, 24);
+  const ReducedBasis basis = cubature_basis(m, 24, 16);
+  CubatureRule all;  // every element at weight 1: the exact remainder through the cubature path
+  for (int e = 0; e < m.mesh.num_triangles(); ++e) all.elements.push_back(e), all.weights.push_back(1.0);
+  all.num_modes = basis.dimension();
+  all.mode_index = basis.mode_index;
+  all.derivative_source_modes = 16;
+  ObjectDynamicsOptions opt;
+  opt.transfer = TransferModel::monopole;
+  opt.cubature = &all;
+  opt.cubature_storage = CubatureStorage::float64;
+  auto render = [&](bool relax, int max_substeps, RenderStats* st) {
+    opt.nonlinear_options.relax_quasi_static = relax;
+    opt.nonlinear_options.max_substeps = max_substeps;
+    ObjectDynamics d = build_object_dynamics(m, nullptr, Eigen::Vector3d(0.5, 0, 0.04), kRate, {}, opt);
+    const int n = int(d.oscillators.lambda.size());
+    ModalImpulse hit = strike(m, 4.0 * m.material.thickness);
+    hit.modal.conservativeResize(n);
+    hit.modal.tail(n - m.num_modes()).setZero();
+    d.impulses = {hit};
+    return render_object(d, kRate / 5, st);
+  };
+  RenderStats st;
+  const std::vector<double> y = render(true, 16, &st);
+  std::printf("derivatives of 16, w/h = 4: %d sub-step(s), %.3f extra sweeps per step, max energy / input %.4f\n",
+              st.substeps, st.extra_sweeps_per_step, st.max_energy / st.input_energy);
+  EXPECT_EQ(st.substeps, 1);
+  EXPECT_EQ(st.derivative_coordinates, basis.dimension() - 24);
+  EXPECT_LE(st.max_energy, 1.02 * st.input_energy);
+  double peak = 0;
+  for (double v : y) peak = std::max(peak, std::abs(v));
+  EXPECT_GT(peak, 0.0);
+  // The plain sweep, one sub-step: the guard stops it.
+  EXPECT_THROW(render(false, 1, nullptr), NumericalError);
 }
 
 }  // namespace shellsound
