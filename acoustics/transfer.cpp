@@ -56,7 +56,8 @@ TransferPreset transfer_preset(const std::string& name) {
     p.max_terms = 6;
     p.fit_tolerance = 1e-4;
     p.pml_layers = 10;
-    p.angular_tolerance = 0.002;
+    p.angular_tolerance = 5e-4;  // the maps err as their bilinear grid does: 2e-3 gave 1.2–1.8e-3 for n = 1–3
+    p.max_grid_refinements = 5;
     p.expansion_floor = 1e-4;
     p.free_edge_ratio = 0.0625;
   } else if (name == "standard-direct") {
@@ -600,7 +601,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
-    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
+    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
 }
