@@ -2,6 +2,7 @@
 #include "acoustics/transfer.h"
 #include "synthesis/cli.h"
 
+#include <algorithm>
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -473,9 +474,11 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       SphereStudyOptions o;
       if (!v.presets.empty()) o.presets = v.presets;
       if (!v.ka.empty()) o.ka = v.ka;
-      if (!v.orders.empty()) {
-        o.orders.clear();
-        for (int n : v.orders) o.orders.push_back({n, n == 0 ? 0 : n - 1});
+      if (!v.orders.empty()) {  // the study's own (n, m) pairs whose n was asked for
+        std::vector<std::pair<int, int>> kept;
+        for (const auto& nm : o.orders)
+          if (std::find(v.orders.begin(), v.orders.end(), nm.first) != v.orders.end()) kept.push_back(nm);
+        o.orders = kept;
       }
       o.generic_sphere_triangles = v.sphere_triangles;
       if (!v.paths.empty()) {

@@ -109,15 +109,15 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
       double previous = static_residual();
       const int most =
           opt.quasi_static_sweeps + (opt.relax_quasi_static && opt.quasi_static_sweeps > 0 ? opt.max_extra_sweeps : 0);
-      for (int k = 0; k < most; ++k) {
-        if (k >= opt.quasi_static_sweeps && !(previous > opt.quasi_static_tolerance)) break;
+      for (int done = 0; done < most; ++done) {
+        const bool extra = done >= opt.quasi_static_sweeps;
+        if (extra && !(previous > opt.quasi_static_tolerance)) break;
         sweep();
         V = remainder(q, &force);
-        if (k >= opt.quasi_static_sweeps) ++res.extra_sweeps;
+        res.extra_sweeps += extra;
         const double now = static_residual();
-        if (!opt.relax_quasi_static) relaxation = 1;
-        else if (now > previous) relaxation = std::max(0.05, 0.5 * relaxation);
-        else relaxation = std::min(1.0, 1.1 * relaxation);
+        if (opt.relax_quasi_static)
+          relaxation = now > previous ? std::max(0.05, 0.5 * relaxation) : std::min(1.0, 1.1 * relaxation);
         previous = now;
       }
     }

@@ -596,9 +596,9 @@ void gather_point(const T* B, int n, int r, size_t ld, const double* q, const fl
 }
 // f += Bᵀ c; ld as for gather_point (the rows of the exact remainder's U have stride r).
 template <class T>
-void scatter_rows(const T* B, int n, int r, const double* c, double* f, size_t ld = 0) {
+void scatter_rows(const T* B, int n, int r, size_t ld, const double* c, double* f) {
   if (kHaveAvx512) {
-    if constexpr (std::is_same_v<T, float>) scatter_avx512_f32(B, n, r, ld ? ld : size_t(r), c, f);
+    if constexpr (std::is_same_v<T, float>) scatter_avx512_f32(B, n, r, ld, c, f);
     else scatter_avx512(B, n, r, c, f);
   }
   else if (kHaveAvx2) scatter_avx2(B, n, r, c, f);
@@ -711,7 +711,7 @@ class ExactRemainder final : public ReducedRemainder {
     }
     if (force) {
       force->setZero(r);
-      scatter_rows(U_.data(), n, r, g.data(), force->data());
+      scatter_rows(U_.data(), n, r, size_t(r), g.data(), force->data());
     }
     return V;
   }
@@ -825,7 +825,7 @@ class CubatureRemainder final : public ReducedRemainder {
         for (int l = 0; l < 8; ++l) {
           const Point& pt = points_[8 * b + size_t(l)];
           for (int j = kFirstStoredSlot; j < 21; ++j) c[j - kFirstStoredSlot] = pt.weight * rho8[j].v[l];
-          scatter_rows(arena_ + pt.offset, pt.rows, r_, c, force->data(), ld_);
+          scatter_rows(arena_ + pt.offset, pt.rows, r_, ld_, c, force->data());
         }
       }
       p = 8 * batches_.packed.size();
@@ -841,7 +841,7 @@ class CubatureRemainder final : public ReducedRemainder {
       V += pt.weight * ShellRemainderKernel::remainder(rest_[p], u, force ? rho : nullptr);
       if (!force) continue;
       for (int j = 0; j < pt.rows; ++j) c[j] = pt.weight * rho[pt.slots[j]];
-      scatter_rows(B, pt.rows, r_, c, force->data(), ld_);
+      scatter_rows(B, pt.rows, r_, ld_, c, force->data());
     }
     return V;
   }

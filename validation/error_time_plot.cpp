@@ -161,12 +161,10 @@ void write_error_time_png(const ErrorTimePlot& plot, const std::string& path, in
   }
   if (plot.target > 0) {
     ly += 10;
+    char label[48];
+    std::snprintf(label, sizeof label, "- - target %g", plot.target);
     cairo_set_source_rgb(cr, 0.6, 0.1, 0.1);
-    text_at(cr, "- - target " + [&] {
-      char b[32];
-      std::snprintf(b, sizeof b, "%g", plot.target);
-      return std::string(b);
-    }(), right + 20, ly, 0, 0.5);
+    text_at(cr, label, right + 20, ly, 0, 0.5);
   }
   if (shown.size() < plot.points.size()) {
     cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
