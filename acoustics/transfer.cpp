@@ -316,6 +316,12 @@ OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index
     }
   double total = 0;
   for (double e : degree_energy) total += e;
+  if (spdlog::should_log(spdlog::level::debug)) {
+    std::string spectrum;
+    for (int n = 0; n <= n_max; ++n)
+      spectrum += fmt::format(" {}:{:.1e}", n, total > 0 ? std::sqrt(degree_energy[size_t(n)] / total) : 0.0);
+    spdlog::debug("outgoing expansion at R = {:.4g} m, kR = {:.3g}, share per degree:{}", radius, k * radius, spectrum);
+  }
   // Coefficients whose wave at R_s is below the noise floor (relative to the largest) are the
   // FEM's discretization error, not radiation: dropped, so that the FFAT fit does not turn them
   // into spurious higher terms.
@@ -327,6 +333,26 @@ OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index
       if (std::abs(coefficients_[q] * h[size_t(n)]) < noise_floor * largest) coefficients_[q] = 0;
   tail_ = total > 0 ? std::sqrt((degree_energy[size_t(n_max)] + (n_max > 0 ? degree_energy[size_t(n_max - 1)] : 0)) / total)
                     : 0;
+}
+
+int OutgoingExpansion::highest_degree() const {
+  for (int n = n_max_; n >= 0; --n)
+    for (int q = n * n; q < (n + 1) * (n + 1); ++q)
+      if (coefficients_[q] != cplx(0)) return n;
+  return -1;
+}
+
+// Y_nm are orthonormal: ∮|p|² dΩ at R is Σ |c_nm h_n(kR)|².
+double OutgoingExpansion::share_from_degree(int n_from, double radius) const {
+  const std::vector<cplx> h = spherical_hankel1_upto(n_max_, k_ * radius);
+  double above = 0, total = 0;
+  for (int n = 0, q = 0; n <= n_max_; ++n)
+    for (int m = -n; m <= n; ++m, ++q) {
+      const double e = std::norm(coefficients_[q] * h[size_t(n)]);
+      total += e;
+      if (n >= n_from) above += e;
+    }
+  return total > 0 ? std::sqrt(above / total) : 0;
 }
 
 // Far field p → Σ c_nm (−i)^{n+1} e^{ikR}/(kR) Y_nm, so W = ∮ |p|²/(2ρc) R² dΩ = Σ |c_nm|² / (2ρck²).
@@ -355,13 +381,19 @@ Eigen::MatrixXcd OutgoingExpansion::pressure(const std::vector<double>& radii,
 
 namespace {
 
+// The most FFAT terms a map may hold (multipole sampling: the expansion's highest degree + 1).
+constexpr int kMaxFfatTerms = 16;
+// The outgoing expansion's highest degree (its projection samples (n+1)(2n+2) points).
+constexpr int kMaxExpansionDegree = 48;
+
 // M by leave-one-radius-out prediction: for each M, fit without radius i and predict it; the
 // largest relative misfit over i measures what M costs in extrapolation, not only in residual.
 // The smallest M within 1.2× of the best such error wins.
 FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& samples,
-                             const TransferPreset& preset, int* terms_out) {
+                             const TransferPreset& preset, int max_terms, int* terms_out,
+                             double* loo_out = nullptr) {
   const int nr = int(radii.size());
-  const int m_max = std::min(preset.max_terms, nr - 2);
+  const int m_max = std::min(max_terms, nr - 2);
   std::vector<double> loo(size_t(std::max(m_max, 1)), 0.0);
   for (int m = 1; m <= m_max; ++m) {
     for (int out = 0; out < nr; ++out) {
@@ -385,6 +417,7 @@ FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const E
   int m = 1;
   while (m < m_max && loo[size_t(m - 1)] > std::max(1.2 * best, 0.1 * preset.fit_tolerance)) ++m;
   *terms_out = std::max(m, 1);
+  if (loo_out) *loo_out = loo[size_t(*terms_out - 1)];
   return fit_ffat(k, radii, samples, *terms_out);
 }
 
@@ -426,7 +459,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   // where Ψ1 dominates the samples: close in, the fit would extract the far field from
   // samples dominated by (kR)^{-n} near-field terms and amplify their errors.
   const double r_outer = multipole ? std::max(P.sample_outer * a, 20.0 / k) : P.sample_outer * a;
-  const std::vector<double> radii = geometric_radii(P.sample_inner * a, r_outer, P.sample_radii);
+  const std::vector<double> preset_radii = geometric_radii(P.sample_inner * a, r_outer, P.sample_radii);
   PmlSpec pml;
   pml.profile = P.pml_profile;
   pml.inner_radius = (multipole ? P.projection_radius : P.sample_outer) * a * (1 + P.pml_gap);
@@ -522,14 +555,78 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     if (index < vtu_paths.size() && !vtu_paths[index].empty()) solver->write_vtu(int(index), vtu_paths[index]);
     std::unique_ptr<OutgoingExpansion> expansion;
     if (multipole) {
-      expansion = std::make_unique<OutgoingExpansion>(*solver, int(index), radiator.center, P.projection_radius * a, k,
-                                                      std::min(degree + int(std::ceil(1.5 * k * a)) + 6, 40),
-                                                      P.expansion_floor);
+      // Degrees above n_max alias into the lower ones in the projection, the radiating ones
+      // included, so n_max grows while the two highest degrees hold more than the floor and
+      // still fall. A weakly radiating mode's field at R_s is mostly evanescent and of high
+      // degree (the can at 1574 Hz: a quarter of it in degrees 12–14, 2.5e-2 still at 18); past
+      // that its degrees level off at the FEM solution's error there (3e-3 per degree from
+      // degree 27 to 48), which more degrees would only copy.
+      int n_max = std::min(degree + int(std::ceil(1.5 * k * a)) + 6, kMaxExpansionDegree);
+      for (double previous_tail = HUGE_VAL;;) {
+        auto grown = std::make_unique<OutgoingExpansion>(*solver, int(index), radiator.center, P.projection_radius * a,
+                                                         k, n_max, P.expansion_floor);
+        if (expansion && grown->tail_fraction() > 0.5 * previous_tail) break;  // levelled off: keep the smaller
+        expansion = std::move(grown);
+        previous_tail = expansion->tail_fraction();
+        if (previous_tail <= P.expansion_floor || n_max == kMaxExpansionDegree) break;
+        n_max = std::min(n_max + 8, kMaxExpansionDegree);
+      }
+      if (expansion->tail_fraction() > P.expansion_floor)
+        spdlog::info("mode at {:.1f} Hz: its outgoing expansion at {:.3g} m levels off at {:.1e} in degrees {}-{} (floor "
+                     "{:.0e}: the FEM solution's error there, or a near field finer than the expansion); the map "
+                     "holds what it resolves",
+                     omega / (2 * M_PI), P.projection_radius * a, expansion->tail_fraction(),
+                     expansion->max_degree() - 1, expansion->max_degree(), P.expansion_floor);
       out.expansion_tail = expansion->tail_fraction();
       // W from the far-field flux of the expansion: at low ka the surface integral ½Re∮p v̄_n takes
       // the small real part of a mostly reactive p and loses digits (the two agree by energy
       // conservation; both are reported).
       out.radiated_power = expansion->radiated_power(options.medium.air_density, c);
+    }
+    // Terms and radii of this mode's fit: the preset's, when its terms predict every left-out
+    // radius to its fit tolerance on the held-out directions. Otherwise (multipole sampling)
+    // as many as the field needs: the expanded field is a finite sum of outgoing waves of degree
+    // ≤ N, which M = N + 1 terms hold exactly (h_n(x) = h_0(x) Σ_{j≤n} b_nj x^{−j}), so the fit
+    // may use that many, on M + 2 radii, and leave-one-out takes the fewest that do. A weakly
+    // radiating mode (its faces nearly cancel, e.g. the can's above 1.5 kHz) is all high degree
+    // near the object, where the preset's few terms could not follow it (fit residuals
+    // 0.26–0.84 at M ≤ 4). On exact outgoing data the fit holds to 1e-9 up to M = 21 despite the
+    // condition numbers (test FfatFit.HighDegreeOutgoingFieldIsHeldByDegreePlusOneTerms).
+    // Past kMaxFfatTerms the innermost radius moves out until the degrees the terms cannot hold
+    // fall below the fit tolerance there (they decay like (kR)^{−n−1}): the map then starts
+    // further out, which its radii record.
+    int max_terms = options.terms > 0 ? options.terms : P.max_terms;
+    std::vector<double> radii = preset_radii;
+    if (multipole) {
+      bool extend = options.terms > 0 && options.terms + 1 > int(radii.size());
+      if (options.terms == 0) {
+        int preset_terms = 0;
+        double loo = 0;
+        choose_terms_and_fit(k, radii, expansion->pressure(radii, held_out), P, P.max_terms, &preset_terms, &loo);
+        extend = loo > P.fit_tolerance;
+        if (extend) {
+          max_terms = std::clamp(expansion->highest_degree() + 1, P.max_terms, kMaxFfatTerms);
+          spdlog::debug("mode at {:.1f} Hz: {} terms predict a left-out radius to {:.1e} only (tolerance {:.0e}); up "
+                        "to {} terms (expansion degree {})",
+                        omega / (2 * M_PI), preset_terms, loo, P.fit_tolerance, max_terms,
+                        expansion->highest_degree());
+        }
+      }
+      if (extend) {
+        double r_inner = P.sample_inner * a;
+        if (options.terms == 0) {
+          while (expansion->share_from_degree(max_terms, r_inner) > P.fit_tolerance && r_inner < 0.5 * r_outer)
+            r_inner *= 1.05;
+          if (r_inner > P.sample_inner * a)
+            spdlog::info("mode at {:.1f} Hz: its near field holds degrees up to {} at {:.3g} m; its map starts at "
+                         "{:.3g} m ({:.2f} a), where {} terms hold it to {:.0e}",
+                         omega / (2 * M_PI), expansion->highest_degree(), P.sample_inner * a, r_inner, r_inner / a,
+                         max_terms, P.fit_tolerance);
+        }
+        // A forced M needs M + 1 radii; a chosen one M + 2 (leave-one-out keeps M + 1).
+        const int needed = options.terms > 0 ? max_terms + 1 : max_terms + 2;
+        radii = geometric_radii(r_inner, r_outer, std::max(needed, int(radii.size())));
+      }
     }
     auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
       return multipole ? expansion->pressure(radii, directions)
@@ -547,7 +644,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
       const Eigen::MatrixXcd samples = shells_pressure(directions);
       int terms = options.terms;
       const FfatFit fit =
-          terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, &terms);
+          terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, max_terms, &terms);
       map.frequency_hz = omega / (2 * M_PI);
       map.wavenumber = k;
       map.theta = ffat_theta_grid(ntheta);
@@ -591,13 +688,20 @@ ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannD
 
 namespace {
 
-// Identity of the arguments a finished mode depends on: a rerun reuses a sidecar mode only
-// when this matches.
+// The algorithm's revision, raised whenever a change alters the maps computed from the same
+// arguments, so that a sidecar of older code is recomputed rather than reused. 2: the fit
+// weighted per radius; 3: up to highest_degree + 1 terms (multipole sampling) where the
+// preset's terms fail.
+constexpr int kTransferAlgorithmRevision = 3;
+
+// Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
+// only when this matches.
 std::string options_key(const TransferOptions& o, const std::string& source_sha) {
   const TransferPreset& p = o.preset;
   std::ostringstream s;
   s.precision(17);
-  s << source_sha << '|' << p.name << '|' << p.fe_degree << '|' << p.points_per_wavelength << '|'
+  s << "revision " << kTransferAlgorithmRevision << '|' << source_sha << '|' << p.name << '|' << p.fe_degree << '|'
+    << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
@@ -706,13 +810,26 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       groups.emplace_back();
     groups.back().push_back(i);
   }
+  for (int i : options.only_modes)
+    if (i < 0 || i >= r)
+      throw InputError("--modes " + std::to_string(i) + ": " + modes_path + " has modes 0.." + std::to_string(r - 1),
+                       "pick mode indices below " + std::to_string(r));
+  // --modes: a group is solved when it holds a chosen mode (its other modes share the factorization).
+  auto group_chosen = [&](const std::vector<int>& group) {
+    if (options.only_modes.empty()) return true;
+    for (int i : group)
+      if (std::find(options.only_modes.begin(), options.only_modes.end(), i) != options.only_modes.end()) return true;
+    return false;
+  };
   int mine = 0;
-  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size)) mine += int(groups[gi].size());
+  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size))
+    if (group_chosen(groups[gi])) mine += int(groups[gi].size());
   spdlog::info("transfer: {} modes in {} frequency groups, rank {} of {} solves groups {}, {}, ... ({} modes)", r,
                groups.size(), rank, size, rank, rank + size, mine);
   Progress progress("transfer", mine, 0.0);
   const double rho = options.medium.air_density;
   for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size)) {
+    if (!group_chosen(groups[gi])) continue;
     std::vector<int> todo;
     for (int i : groups[gi]) {
       FfatModeMap cached;
@@ -791,6 +908,20 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   mpi_barrier();
   if (options.stop_after > 0 && report->reused + report->solved < mine) return;
   if (rank != 0) return;
+  if (!options.only_modes.empty()) {
+    int finished = 0;
+    for (int i = 0; i < r; ++i) {
+      FfatModeMap map;
+      double damping = 0;
+      finished += read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &map, &damping) ? 1 : 0;
+    }
+    if (finished < r) {
+      spdlog::info("transfer: the chosen modes are done; {} of {} modes are in {} (rerun without --modes to finish "
+                   "and write {})",
+                   finished, r, sidecar, out_path);
+      return;
+    }
+  }
 
   FfatMaps maps;
   maps.center = radiator.center;

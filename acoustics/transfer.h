@@ -81,6 +81,9 @@ struct TransferOptions {
   bool keep_object_triangles = false;  // screens: never remesh the surface (see transfer_modes)
   double surrogate_thickness = 0;  // the surrogate's thickness (m); 0: 2 % of the bounding radius
   int stop_after = 0;          // stop (output not written, sidecar kept) after this many new solves; 0: never
+  // Solve only the frequency groups holding these modes (empty: all). The output is written only
+  // once every mode is in the sidecar; otherwise the run ends with the sidecar kept.
+  std::vector<int> only_modes;
 };
 
 // What radiates: a closed surface about `center`, with bounding radius `bounding_radius`.
@@ -108,6 +111,12 @@ class OutgoingExpansion {
   Eigen::MatrixXcd pressure(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) const;
   // sqrt of the energy share of the two highest degrees at R_s: the truncation's size.
   double tail_fraction() const { return tail_; }
+  // The highest degree n kept above the noise floor (−1: none): an M-term FFAT expansion holds
+  // the expanded field exactly when M ≥ n + 1 (h_n(x) = h_0(x) Σ_{j≤n} b_nj x^{−j}).
+  int highest_degree() const;
+  // sqrt of the share of degrees ≥ n in ∮|p|² over the sphere of radius R (outside R_s).
+  double share_from_degree(int n, double radius) const;
+  int max_degree() const { return n_max_; }
   // Power radiated to infinity (W): the far-field flux Σ |c_nm|² / (2ρck²).
   double radiated_power(double air_density, double sound_speed) const;
 

@@ -323,7 +323,7 @@ void add_info_command(CLI::App& app, std::string& path) {
 struct TransferArgs {
   std::string modes_path, out_path, preset = "standard", mesh_path = "auto", solver = "zmumps", vtu_dir;
   std::string pml_profile = "bermudez", open_shell = "screen";
-  std::vector<int> vtu_modes;
+  std::vector<int> vtu_modes, only_modes;
   int terms = 0, stop_after = 0;
   double surrogate_thickness = 0;
 };
@@ -343,6 +343,9 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
   cmd->add_option("--vtu-modes", t.vtu_modes, "with --vtu: only these modes (default all)");
   cmd->add_option("--stop-after", t.stop_after,
                   "stop after this many newly solved modes, keeping them in OUT.partial/ for a rerun to reuse");
+  cmd->add_option("--modes", t.only_modes,
+                  "solve only these modes (and the degenerate partners sharing their factorization), keeping them in "
+                  "OUT.partial/; OUT is written once every mode is there");
   cmd->add_option("--open-shell", t.open_shell,
                   "open shells: screen (two-sided, the default) | surrogate (thickened, for comparison)")
       ->capture_default_str();
@@ -362,6 +365,7 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
     o.vtu_dir = t.vtu_dir;
     o.vtu_modes = t.vtu_modes;
     o.stop_after = t.stop_after;
+    o.only_modes = t.only_modes;
     if (t.open_shell != "screen" && t.open_shell != "surrogate")
       throw InputError("unknown --open-shell '" + t.open_shell + "'", "use --open-shell screen or surrogate");
     o.open_shell_surrogate = t.open_shell == "surrogate";

@@ -226,6 +226,59 @@ TEST(FfatFit, NearFieldWaveBeyondTheTermsDoesNotBiasTheFarField) {
   }
 }
 
+// A weakly radiating mode is all high degree near the object: the transfer's multipole sampling
+// gives a finite sum of outgoing waves of degree <= N, which N + 1 terms hold exactly
+// (h_n(x) = h_0(x) Σ_{j<=n} b_nj x^{-j}). Degrees 0..12 of equal size at 1.25a, ka = 2.5, radii
+// from 1.25a to 8a as the transfer spaces them: despite a condition number of 1e10 the fit holds
+// the field to 1e-9 between and beyond the samples; with 4 terms (the standard preset's cap
+// before) the innermost radius erred by more than the field (the can's modes above 1.5 kHz:
+// fit residuals 0.26-0.84).
+TEST(FfatFit, HighDegreeOutgoingFieldIsHeldByDegreePlusOneTerms) {
+  const double k = 2.5, a = 1.0;  // lengths in units of a
+  const int N = 12, D = 24;
+  const double r_in = 1.25 * a, r_out = std::max(6.0 * a, 20.0 / k);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  const std::vector<cd> h_in = spherical_hankel1_upto(N, k * r_in);
+  std::vector<std::vector<cd>> c(D, std::vector<cd>(N + 1));
+  for (auto& cd_row : c)
+    for (int n = 0; n <= N; ++n) cd_row[size_t(n)] = cd(normal(rng), normal(rng)) / std::abs(h_in[size_t(n)]);
+  auto field = [&](int d, double R) {
+    const std::vector<cd> h = spherical_hankel1_upto(N, k * R);
+    cd p = 0;
+    for (int n = 0; n <= N; ++n) p += c[size_t(d)][size_t(n)] * h[size_t(n)];
+    return p;
+  };
+  auto map_error = [&](const FfatFit& fit, double R) {
+    const int M = int(fit.psi.rows());
+    double err = 0, scale = 0;
+    for (int d = 0; d < D; ++d) {
+      cd sum = 0;
+      for (int j = 0; j < M; ++j) sum += fit.psi(j, d) * std::pow(1 / (k * R), j);
+      err = std::max(err, std::abs(spherical_hankel1(0, k * R) * sum - field(d, R)));
+      scale = std::max(scale, std::abs(field(d, R)));
+    }
+    return err / scale;
+  };
+  auto fit_on = [&](int radii_count, int terms) {
+    std::vector<double> radii;
+    for (int i = 0; i < radii_count; ++i) radii.push_back(r_in * std::pow(r_out / r_in, double(i) / (radii_count - 1)));
+    Eigen::MatrixXcd p(radii_count, D);
+    for (int i = 0; i < radii_count; ++i)
+      for (int d = 0; d < D; ++d) p(i, d) = field(d, radii[size_t(i)]);
+    return fit_ffat(k, radii, p, terms);
+  };
+  const FfatFit full = fit_on(N + 3, N + 1);
+  std::printf("degrees 0..%d, M = %d: condition %.1e, residual %.1e\n", N, N + 1, full.condition,
+              full.relative_residual);
+  for (double R : {1.25, 1.4, 1.8, 3.0, 5.0, 10.0, 1e4}) EXPECT_LT(map_error(full, R * a), 1e-9) << "R = " << R << " a";
+  const FfatFit few = fit_on(6, 4);
+  double few_worst = 0;
+  for (double R : {1.25, 1.4, 1.8, 3.0}) few_worst = std::max(few_worst, map_error(few, R * a));
+  std::printf("M = 4 on 6 radii: worst error over 1.25a-3a %.2e\n", few_worst);
+  EXPECT_GT(few_worst, 0.1);
+}
+
 TEST(FfatFit, ConditionNumbersMatchTheReferenceTable) {
   // formulas.md §2.4: radius sets in units of a, then the condition for M = 1..5 (0: not listed).
   struct Row {

@@ -77,6 +77,17 @@ TEST(TransferShells, OrderTwoAndThreeSpheres) {
   expect_map_error_below(run(3, 2, M_PI, "standard", 5), 1e-2);
 }
 
+// A degree-6 field needs 7 terms near the sphere (h_6 = h_0 Σ_{j≤6} b_j x^{-j}): the transfer
+// takes them from its expansion's highest degree. With the preset's cap of 4 terms the innermost
+// radius could not be held.
+TEST(TransferShells, OrderSixSphereGetsTheTermsItsNearFieldNeeds) {
+  const auto r = run(6, 3, 1.0);
+  std::printf("n = 6, ka = 1: M = %d, inner %.2e, far %.2e, fit residual %.1e\n", r.terms, r.error_inner, r.error_far,
+              r.fit_residual);
+  EXPECT_GE(r.terms, 7);
+  expect_map_error_below(r, 1e-2);
+}
+
 // M = n + 2 for the order-2 sphere: the extra term stays at noise level.
 TEST(TransferShells, OrderTwoExtraTerm) {
   const auto r = run(2, 1, 1.0, "standard", 4);
@@ -203,6 +214,30 @@ TEST_F(TransferFiles, WritesMapsThatReadBackAndResumeFromTheSidecar) {
                 1e-12 * maps.modes[i].psi[size_t(j)].norm());
     EXPECT_DOUBLE_EQ(maps.radiation_damping[i], b.radiation_damping[i]);
   }
+}
+
+// --modes: only the chosen mode's group is solved and the output waits for the rest; a rerun
+// without it reuses that mode. An index outside the model is refused before anything is solved.
+TEST_F(TransferFiles, ChosenModesAreSolvedAloneAndTheOutputWaitsForTheRest) {
+  const std::string out = (dir_ / "chosen.ffat.h5").string();
+  TransferOptions o = draft();
+  const int last = model_.num_modes() - 1;  // the 2.04 kHz mode, a group of its own
+  o.only_modes = {last};
+  TransferReport report;
+  run_transfer(modes_, out, o, &report);
+  EXPECT_EQ(report.solved, 1);
+  EXPECT_FALSE(report.complete);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(out + ".partial/mode_0000" + std::to_string(last) + ".h5"));
+  EXPECT_FALSE(fs::exists(out + ".partial/mode_00000.h5"));
+  o.only_modes = {model_.num_modes()};
+  EXPECT_THROW(run_transfer(modes_, out, o), InputError);
+  o.only_modes.clear();
+  run_transfer(modes_, out, o, &report);
+  EXPECT_EQ(report.reused, 1);
+  EXPECT_EQ(report.solved, model_.num_modes() - 1);
+  EXPECT_TRUE(report.complete);
+  EXPECT_EQ(int(read_ffat_file(out).modes.size()), model_.num_modes());
 }
 
 TEST_F(TransferFiles, SidecarOfAnotherModelIsRefused) {
