@@ -27,6 +27,9 @@
 #include "synthesis/scene.h"
 #include "synthesis/synth.h"
 
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
 using namespace shellsound;
 using cplx = std::complex<double>;
 namespace fs = std::filesystem;
@@ -407,4 +410,44 @@ TEST_F(SceneErrors, MapsOfAnotherModelAreRefused) {
   expect_refused(scene("{\"object\": \"t\", \"time\": 0.01, \"vertex\": 1, \"impulse\": [0, 0, -0.01]}", "",
                        ", \"ffat\": \"t.ffat.h5\""),
                  {"t.ffat.h5"});
+}
+
+// A listener inside a map's innermost sample radius (a non-spherical object's maps may start well
+// beyond its bounding sphere) is warned about: the terms extrapolate there. Beyond it, no warning;
+// inside the bounding sphere, an error.
+TEST(ListenerTransfer, ListenerInsideTheMapsInnermostRadiusIsWarnedAbout) {
+  ModalModel model;
+  model.eigenvalues = Eigen::VectorXd::Constant(1, std::pow(2 * M_PI * 500.0, 2));
+  acoustics::FfatMaps maps;
+  maps.bounding_radius = 0.1;
+  acoustics::FfatModeMap m;
+  m.frequency_hz = 500;
+  m.wavenumber = 2 * M_PI * 500 / maps.sound_speed;
+  m.theta = acoustics::ffat_theta_grid(3);
+  m.phi = acoustics::ffat_phi_grid(4);
+  m.psi.assign(1, Eigen::MatrixXcd::Ones(3, 4));
+  m.radii = {0.2, 0.4, 0.8};
+  maps.modes.push_back(m);
+  std::ostringstream log;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(log);
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
+  auto c_near = listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
+                                  Eigen::Vector3d(0.15, 0, 0), AirProperties());
+  const std::string near_log = log.str();
+  log.str("");
+  auto c_far = listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
+                                 Eigen::Vector3d(0, 0.5, 0), AirProperties());
+  const std::string far_log = log.str();
+  EXPECT_THROW(listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
+                                 Eigen::Vector3d(0, 0, 0.05), AirProperties()),
+               InputError);
+  spdlog::set_default_logger(previous);
+  EXPECT_NE(near_log.find("inside the innermost sample radius of 1 of 1"), std::string::npos) << near_log;
+  EXPECT_NE(near_log.find("beyond 0.2 m"), std::string::npos) << near_log;
+  EXPECT_TRUE(far_log.empty()) << far_log;
+  // p = h_0(kR) Ψ_1 with Ψ_1 = 1.
+  const double k = m.wavenumber;
+  EXPECT_NEAR(std::abs(c_far[0]), 1 / (k * 0.5), 1e-12);
+  EXPECT_NEAR(std::abs(c_near[0]), 1 / (k * 0.15), 1e-12);
 }
