@@ -908,21 +908,6 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   mpi_barrier();
   if (options.stop_after > 0 && report->reused + report->solved < mine) return;
   if (rank != 0) return;
-  if (!options.only_modes.empty()) {
-    int finished = 0;
-    for (int i = 0; i < r; ++i) {
-      FfatModeMap map;
-      double damping = 0;
-      finished += read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &map, &damping) ? 1 : 0;
-    }
-    if (finished < r) {
-      spdlog::info("transfer: the chosen modes are done; {} of {} modes are in {} (rerun without --modes to finish "
-                   "and write {})",
-                   finished, r, sidecar, out_path);
-      return;
-    }
-  }
-
   FfatMaps maps;
   maps.center = radiator.center;
   maps.bounding_radius = radiator.bounding_radius;
@@ -940,11 +925,19 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   for (int i = 0; i < r; ++i) {
     FfatModeMap map;
     double damping = 0;
-    if (!read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &map, &damping))
+    if (read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &map, &damping)) {
+      maps.modes.push_back(std::move(map));
+      maps.radiation_damping.push_back(damping);
+    } else if (options.only_modes.empty()) {
       throw NumericalError("transfer: mode " + std::to_string(i) + " is missing from " + sidecar +
                            " after all ranks finished");
-    maps.modes.push_back(std::move(map));
-    maps.radiation_damping.push_back(damping);
+    }
+  }
+  if (int(maps.modes.size()) < r) {  // --modes: the others are still to come
+    spdlog::info("transfer: the chosen modes are done; {} of {} modes are in {} (rerun without --modes to finish and "
+                 "write {})",
+                 maps.modes.size(), r, sidecar, out_path);
+    return;
   }
   write_ffat_file(maps, out_path);
   fs::remove_all(sidecar);
