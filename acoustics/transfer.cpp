@@ -60,6 +60,7 @@ TransferPreset transfer_preset(const std::string& name) {
     p.max_grid_refinements = 5;
     p.expansion_floor = 1e-4;
     p.free_edge_ratio = 0.0625;
+    p.generic_pml_max_wavelengths = 0;  // the 0.5a PML at every ka
   } else if (name == "standard-direct") {
     p.sampling = "fem";
     p.sample_outer = 2.5;
@@ -467,9 +468,14 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   // PML much thinner than the wavelength. Tetrahedra have uniform PML layers, so there the PML is
   // made at least a quarter wavelength thick instead (cheap: at low ka the elements are large).
   // Measured on the generic sphere at ka = 0.3 with 0.5a: 2.5 % (n = 0) to 160 % (n = 3).
-  const double pml_thickness = path == MeshPath::generic
-                                   ? std::max(P.pml_thickness * a, P.generic_pml_wavelengths * lambda)
-                                   : P.pml_thickness * a;
+  // At high ka the 0.5a is capped in wavelengths (generic_pml_max_wavelengths): the tetrahedra
+  // are sized by the wavelength there, so a thicker PML only adds unknowns.
+  double pml_thickness = P.pml_thickness * a;
+  if (path == MeshPath::generic) {
+    if (P.generic_pml_max_wavelengths > 0)
+      pml_thickness = std::min(pml_thickness, P.generic_pml_max_wavelengths * lambda);
+    pml_thickness = std::max(pml_thickness, P.generic_pml_wavelengths * lambda);
+  }
   pml.outer_radius = pml.inner_radius + pml_thickness;
   const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
 
@@ -704,7 +710,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
-    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
+    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();

@@ -48,6 +48,9 @@ struct TransferPreset {
   // 0.6 % low at 1/4, 1/8, 1/16, README).
   double free_edge_ratio = 0.125;
   double generic_pml_wavelengths = 0.25;  // generic path: PML at least this many wavelengths thick
+  // Generic path: and at most this many (0: no cap), where pml_thickness·a is thicker. At high ka
+  // 0.5a is many wavelengths of tetrahedra that absorb nothing more (0.93 λ at 5 kHz on the can).
+  double generic_pml_max_wavelengths = 0.5;
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;
