@@ -140,6 +140,19 @@ TEST(TransferGeneric, OscillatingSphereLowKa) {
   EXPECT_LE(std::abs(r.radiation_damping_error), 1e-2);
 }
 
+// Generic path at ka = 10 (the 5 % there), where the PML is capped at half a wavelength
+// (0.5a would be 0.8 λ): the oscillating sphere on the 5120-triangle mesh measured 1.3e-2 at every
+// radius (README), d_rad −0.78 %; about 65 s.
+TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) {
+  SphereTransferCase c;
+  c.n = 1;
+  c.ka = 10;
+  c.path = MeshPath::generic;
+  const auto r = run_sphere_transfer_case(c);
+  expect_map_error_below(r, 5e-2);
+  EXPECT_LE(std::abs(r.radiation_damping_error), 1e-2);
+}
+
 // ZMUMPS (LDL^T, sym = 2) and UMFPACK (LU) solve the same complex symmetric system.
 TEST(TransferShells, ZmumpsAndUmfpackAgree) {
   const auto a = run(2, 1, 2.0, "draft", 0, LinearSolverKind::zmumps);
