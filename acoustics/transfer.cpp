@@ -469,11 +469,16 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   // made at least a quarter wavelength thick instead (cheap: at low ka the elements are large).
   // Measured on the generic sphere at ka = 0.3 with 0.5a: 2.5 % (n = 0) to 160 % (n = 3).
   // At high ka the 0.5a is capped in wavelengths (generic_pml_max_wavelengths): the tetrahedra
-  // are sized by the wavelength there, so a thicker PML only adds unknowns.
+  // are sized by the wavelength there, so a thicker PML only adds unknowns. The cap is never
+  // below generic_pml_layers far-field elements (P2: 2λ/ppw each), or the PML's elements would
+  // shrink below the far field's (on draft's 8 points per wavelength: 3 layers of λ/4).
   double pml_thickness = P.pml_thickness * a;
   if (path == MeshPath::generic) {
-    if (P.generic_pml_max_wavelengths > 0)
-      pml_thickness = std::min(pml_thickness, P.generic_pml_max_wavelengths * lambda);
+    if (P.generic_pml_max_wavelengths > 0) {
+      const double h_far = std::min(P.fe_degree, 2) * lambda / P.points_per_wavelength;
+      pml_thickness =
+          std::min(pml_thickness, std::max(P.generic_pml_max_wavelengths * lambda, P.generic_pml_layers * h_far));
+    }
     pml_thickness = std::max(pml_thickness, P.generic_pml_wavelengths * lambda);
   }
   pml.outer_radius = pml.inner_radius + pml_thickness;
@@ -697,8 +702,8 @@ namespace {
 // The algorithm's revision, raised whenever a change alters the maps computed from the same
 // arguments, so that a sidecar of older code is recomputed rather than reused. 2: the fit
 // weighted per radius; 3: up to highest_degree + 1 terms (multipole sampling) where the
-// preset's terms fail.
-constexpr int kTransferAlgorithmRevision = 3;
+// preset's terms fail; 4: the generic PML capped in wavelengths at high ka.
+constexpr int kTransferAlgorithmRevision = 4;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
