@@ -127,31 +127,27 @@ TEST(TransferShells, HighKaRefinementConverges) {
 // the exterior FEM problem has no interior, so nothing may degrade.
 TEST(TransferShells, InteriorResonanceKaPi) { expect_map_error_below(run(0, 0, M_PI), 1e-2); }
 
-// Generic path (gmsh tetrahedra around the sphere as a 5120-triangle mesh, Neumann data from a
-// vertex field as from a modal model) at low ka, where a PML of uniform tetrahedral layers must be
-// a quarter wavelength thick: the oscillating sphere within 1 %.
-TEST(TransferGeneric, OscillatingSphereLowKa) {
+// Generic path: gmsh tetrahedra around the sphere as a 5120-triangle mesh, Neumann data from a
+// vertex field as from a modal model; the map within `tol` at every radius, d_rad within 1 %.
+namespace {
+void expect_generic_sphere_within(int n, double ka, double tol) {
   SphereTransferCase c;
-  c.n = 1;
-  c.ka = 0.3;
+  c.n = n;
+  c.ka = ka;
   c.path = MeshPath::generic;
   const auto r = run_sphere_transfer_case(c);
-  expect_map_error_below(r, 1e-2);
+  expect_map_error_below(r, tol);
   EXPECT_LE(std::abs(r.radiation_damping_error), 1e-2);
 }
+}  // namespace
 
-// Generic path at ka = 10 (the 5 % there), where the PML is capped at half a wavelength
-// (0.5a would be 0.8 λ): the oscillating sphere on the 5120-triangle mesh measured 1.3e-2 at every
-// radius (README), d_rad −0.78 %; about 65 s.
-TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) {
-  SphereTransferCase c;
-  c.n = 1;
-  c.ka = 10;
-  c.path = MeshPath::generic;
-  const auto r = run_sphere_transfer_case(c);
-  expect_map_error_below(r, 5e-2);
-  EXPECT_LE(std::abs(r.radiation_damping_error), 1e-2);
-}
+// At low ka, where a PML of uniform tetrahedral layers must be a quarter wavelength thick: the
+// oscillating sphere within 1 %.
+TEST(TransferGeneric, OscillatingSphereLowKa) { expect_generic_sphere_within(1, 0.3, 1e-2); }
+
+// At ka = 10 (the 5 % there), where the PML is capped at half a wavelength (0.5a would be
+// 0.8 λ): measured 1.3e-2 at every radius (README), d_rad −0.78 %; about 50 s.
+TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) { expect_generic_sphere_within(1, 10, 5e-2); }
 
 // ZMUMPS (LDL^T, sym = 2) and UMFPACK (LU) solve the same complex symmetric system.
 TEST(TransferShells, ZmumpsAndUmfpackAgree) {
