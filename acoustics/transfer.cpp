@@ -468,17 +468,20 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   // PML much thinner than the wavelength. Tetrahedra have uniform PML layers, so there the PML is
   // made at least a quarter wavelength thick instead (cheap: at low ka the elements are large).
   // Measured on the generic sphere at ka = 0.3 with 0.5a: 2.5 % (n = 0) to 160 % (n = 3).
+  // Simplices of degree ≤ 2 only: P3 tetrahedra with deal.II 9.4's simplex quadrature crashed
+  // here (reference preset), so the generic path keeps P2 and the preset's points per wavelength;
+  // h_simplex is its far-field element size.
+  const int simplex_degree = std::min(P.fe_degree, 2);
+  const double h_simplex = simplex_degree * lambda / P.points_per_wavelength;
   // At high ka the 0.5a is capped in wavelengths (generic_pml_max_wavelengths): the tetrahedra
   // are sized by the wavelength there, so a thicker PML only adds unknowns. The cap is never
   // below generic_pml_layers far-field elements (P2: 2λ/ppw each), or the PML's elements would
   // shrink below the far field's (on draft's 8 points per wavelength: 3 layers of λ/4).
   double pml_thickness = P.pml_thickness * a;
   if (path == MeshPath::generic) {
-    if (P.generic_pml_max_wavelengths > 0) {
-      const double h_far = std::min(P.fe_degree, 2) * lambda / P.points_per_wavelength;
+    if (P.generic_pml_max_wavelengths > 0)
       pml_thickness =
-          std::min(pml_thickness, std::max(P.generic_pml_max_wavelengths * lambda, P.generic_pml_layers * h_far));
-    }
+          std::min(pml_thickness, std::max(P.generic_pml_max_wavelengths * lambda, P.generic_pml_layers * h_simplex));
     pml_thickness = std::max(pml_thickness, P.generic_pml_wavelengths * lambda);
   }
   pml.outer_radius = pml.inner_radius + pml_thickness;
@@ -502,10 +505,6 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
     solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
   } else {
-    // Simplices of degree ≤ 2 only: P3 tetrahedra with deal.II 9.4's simplex quadrature crashed
-    // here (reference preset), so the generic path keeps P2 and the preset's points per wavelength.
-    const int simplex_degree = std::min(P.fe_degree, 2);
-    const double h_simplex = simplex_degree * lambda / P.points_per_wavelength;
     AcousticDomainSpec spec;
     spec.center = radiator.center;
     spec.pml_inner_radius = pml.inner_radius;
