@@ -532,7 +532,9 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
                       radiator.surface.num_triangles(), acoustic_surface.num_triangles());
       }
     }
+    const double t_mesh = wall_seconds();
     const TetDomainMesh mesh = make_acoustic_domain(*surface, spec);
+    spdlog::debug("transfer: air mesh {:.1f} s", wall_seconds() - t_mesh);
     solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, simplex_degree, options.solver);
   }
 
@@ -547,6 +549,13 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   }
   solver->factorize(k, c);
   solver->solve(data);
+  {
+    const HelmholtzStats& st = solver->stats();
+    spdlog::debug("transfer: {:.1f} s to the solution: set-up {:.1f} s, assembly {:.1f} s, factorization {:.1f} s, "
+                  "solve {:.1f} s",
+                  wall_seconds() - t_start, st.setup_seconds, st.assemble_seconds, st.factor_seconds,
+                  st.solve_seconds);
+  }
 
   // Held-out directions: a fixed pseudo-random set, fitted directly, against the grid's
   // bilinear interpolation of Ψ1.

@@ -6,6 +6,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include <unistd.h>  // environ
 
 #include "acoustics/ffat_map.h"
 #include "acoustics/open_shell_surrogate.h"
@@ -160,6 +163,18 @@ TEST(TransferShells, ZmumpsAndUmfpackAgree) {
 
 // ---- the transfer command's files ----
 
+// This process started MPI isolated (gtest_mpi_main.cpp), which sets OMPI_ and PMIX_ variables
+// that a child mpirun would inherit and obey (a singleton, the self transport only): the child
+// runs without them.
+std::string without_mpi_environment() {
+  std::string prefix = "env";
+  for (char** e = environ; *e; ++e) {
+    const std::string entry(*e), name = entry.substr(0, entry.find('='));
+    if (name.rfind("OMPI_", 0) == 0 || name.rfind("PMIX_", 0) == 0) prefix += " -u " + name;
+  }
+  return prefix + " ";
+}
+
 class TransferFiles : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -188,7 +203,7 @@ class TransferFiles : public ::testing::Test {
   std::string modes_;
 };
 
-TEST_F(TransferFiles, WritesMapsThatReadBackAndResumeFromTheSidecar) {
+TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiRanks) {
   const std::string out = (dir_ / "sphere.ffat.h5").string();
   run_transfer(modes_, out, draft());
   ASSERT_TRUE(fs::exists(out));
@@ -222,6 +237,33 @@ TEST_F(TransferFiles, WritesMapsThatReadBackAndResumeFromTheSidecar) {
       EXPECT_LE((maps.modes[i].psi[size_t(j)] - b.modes[i].psi[size_t(j)]).norm(),
                 1e-12 * maps.modes[i].psi[size_t(j)].norm());
     EXPECT_DOUBLE_EQ(maps.radiation_damping[i], b.radiation_damping[i]);
+  }
+
+  // Scale-out (here, to share the serial run): `mpirun -np 2 shellsound transfer` gives rank 1
+  // the second frequency group and writes the serial run's datasets (1e-12 relative).
+  const std::string parallel = (dir_ / "mpi.ffat.h5").string(), log = (dir_ / "mpi.log").string();
+  const std::string command = without_mpi_environment() +
+                              "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np 2 --oversubscribe " +
+                              std::string(SHELLSOUND_BINARY) + " transfer " + modes_ + " -o " + parallel +
+                              " --preset draft > " + log + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::stringstream text;
+  text << std::ifstream(log).rdbuf();
+  ASSERT_EQ(WEXITSTATUS(status), 0) << text.str();
+  // Rank 0 solves the quintuplet (modes 0-4), so the line of mode 5 is rank 1's.
+  EXPECT_NE(text.str().find("rank 0 of 2 solves groups 0, 2, ... (5 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank 1 of 2 solves groups 1, 3, ... (1 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("mode 5 ("), std::string::npos) << text.str();
+  const FfatMaps c = read_ffat_file(parallel);
+  ASSERT_EQ(maps.modes.size(), c.modes.size());
+  EXPECT_EQ(c.provenance.at("mpi_ranks"), "2");
+  for (size_t i = 0; i < maps.modes.size(); ++i) {
+    ASSERT_EQ(maps.modes[i].terms(), c.modes[i].terms());
+    for (int j = 0; j < maps.modes[i].terms(); ++j)
+      EXPECT_LE((maps.modes[i].psi[size_t(j)] - c.modes[i].psi[size_t(j)]).norm(),
+                1e-12 * maps.modes[i].psi[size_t(j)].norm())
+          << "mode " << i << " term " << j;
+    EXPECT_NEAR(maps.radiation_damping[i], c.radiation_damping[i], 1e-12 * maps.radiation_damping[i]);
   }
 }
 
