@@ -55,6 +55,7 @@ struct HelmholtzStats {
   double setup_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
   double factor_bytes = 0;          // measured (ZMUMPS) or estimated (UMFPACK)
   double max_relative_residual = 0; // ||A x − b|| / ||b|| over the last solve's right-hand sides
+  int iterations = 0;                // GMRES iterations of the last solve_near (worst datum); 0: direct
 };
 
 class HelmholtzPmlSolver {
@@ -78,6 +79,13 @@ class HelmholtzPmlSolver {
   // it); solutions are kept, indexed 0..data.size()-1, until the next call. Throws
   // NumericalError when a residual exceeds tolerance or a value is not finite.
   virtual void solve(const std::vector<NeumannData>& data) = 0;
+  // Solves at wavenumber k with the current factorization, made at a nearby wavenumber k0, as
+  // the preconditioner: A(k) is assembled (the factors are kept) and GMRES on A(k) A(k0)⁻¹
+  // iterates until ||A(k) x − b|| ≤ tolerance ||b|| for every datum. The preconditioned
+  // operator is I − A(k0)⁻¹ (A(k0) − A(k)), close to I for |k − k0| ≪ k away from resonances.
+  // Returns false, keeping no solution, when max_iterations are not enough: the caller then
+  // factorizes at k. Throws NumericalError on non-finite values.
+  virtual bool solve_near(double k, const std::vector<NeumannData>& data, double tolerance, int max_iterations) = 0;
   // Complex pressure of solution `index` at points inside the physical region.
   virtual std::vector<std::complex<double>> pressure(int index, const std::vector<Eigen::Vector3d>& points) const = 0;
   // W = ½ Re ∮ p v̄_n dS with v_n = −iω u_n = −i (∂p/∂n_body)/(ρω): the power solution `index` radiates.

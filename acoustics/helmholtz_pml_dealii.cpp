@@ -304,6 +304,107 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     return rhs;
   }
 
+  // v ← A(k0)⁻¹ v with the current factors.
+  void apply_factors(Vector<cplx>& v) {
+    if (solver_kind_ == LinearSolverKind::zmumps) {
+      std::vector<cplx> block(v.begin(), v.end());
+      zmumps_.solve(block, 1);
+      std::copy(block.begin(), block.end(), v.begin());
+    } else {
+      umfpack_->solve(v);
+    }
+  }
+
+  // Right-preconditioned GMRES from x = 0 (no restart): Arnoldi on A P⁻¹ with modified
+  // Gram–Schmidt, complex Givens rotations on the Hessenberg matrix, x = P⁻¹ V y at the end.
+  // Returns the iterations taken, or −1 when max_iterations did not reach the tolerance.
+  int gmres(const Vector<cplx>& b, Vector<cplx>& x, double tolerance, int max_iterations) {
+    const size_t n = b.size();
+    const double beta = b.l2_norm();
+    x.reinit(n);
+    if (beta == 0) return 0;
+    auto dot = [](const Vector<cplx>& u, const Vector<cplx>& v) {  // u^H v
+      cplx sum = 0;
+      for (size_t i = 0; i < u.size(); ++i) sum += std::conj(u[i]) * v[i];
+      return sum;
+    };
+    const int m = max_iterations;
+    std::vector<Vector<cplx>> basis;
+    basis.reserve(size_t(m) + 1);
+    basis.push_back(b);
+    basis.back() /= cplx(beta);
+    const size_t columns = static_cast<size_t>(m);
+    std::vector<std::vector<cplx>> h(columns, std::vector<cplx>(columns + 1, 0.0));  // h[j][i]: column j
+    std::vector<double> cs(columns);
+    std::vector<cplx> sn(columns), g(columns + 1, 0.0);
+    g[0] = beta;
+    int done = -1;
+    Vector<cplx> w(n), z(n);
+    for (int j = 0; j < m; ++j) {
+      z = basis[size_t(j)];
+      apply_factors(z);
+      matrix_.vmult(w, z);
+      auto& col = h[size_t(j)];
+      for (int i = 0; i <= j; ++i) {
+        col[size_t(i)] = dot(basis[size_t(i)], w);
+        w.add(-col[size_t(i)], basis[size_t(i)]);
+      }
+      const double norm = w.l2_norm();
+      col[size_t(j) + 1] = norm;
+      for (int i = 0; i < j; ++i) {  // the earlier rotations, then a new one that zeroes h(j+1, j)
+        const cplx a = col[size_t(i)], c = col[size_t(i) + 1];
+        col[size_t(i)] = cs[size_t(i)] * a + sn[size_t(i)] * c;
+        col[size_t(i) + 1] = -std::conj(sn[size_t(i)]) * a + cs[size_t(i)] * c;
+      }
+      const cplx a = col[size_t(j)];
+      const double nu = std::hypot(std::abs(a), norm);
+      cs[size_t(j)] = std::abs(a) / nu;
+      sn[size_t(j)] = std::abs(a) > 0 ? (a / std::abs(a)) * norm / nu : cplx(1);
+      col[size_t(j)] = std::abs(a) > 0 ? a / std::abs(a) * nu : cplx(norm);
+      col[size_t(j) + 1] = 0;
+      g[size_t(j) + 1] = -std::conj(sn[size_t(j)]) * g[size_t(j)];
+      g[size_t(j)] = cs[size_t(j)] * g[size_t(j)];
+      if (!std::isfinite(std::abs(g[size_t(j) + 1])))
+        throw NumericalError("GMRES on the Helmholtz matrix produced non-finite values");
+      if (std::abs(g[size_t(j) + 1]) <= tolerance * beta || norm == 0) {
+        done = j + 1;
+        break;
+      }
+      basis.emplace_back(w);
+      basis.back() /= cplx(norm);
+    }
+    if (done < 0) return -1;
+    std::vector<cplx> y(static_cast<size_t>(done));
+    for (int i = done - 1; i >= 0; --i) {
+      cplx sum = g[size_t(i)];
+      for (int l = i + 1; l < done; ++l) sum -= h[size_t(l)][size_t(i)] * y[size_t(l)];
+      y[size_t(i)] = sum / h[size_t(i)][size_t(i)];
+    }
+    for (int i = 0; i < done; ++i) x.add(y[size_t(i)], basis[size_t(i)]);
+    apply_factors(x);
+    return done;
+  }
+
+  bool solve_near(double k, const std::vector<NeumannData>& data, double tolerance, int max_iterations) override {
+    assemble(k);
+    const double t0 = wall_seconds();
+    std::vector<Vector<cplx>> rhs(data.size()), solutions(data.size());
+    int worst = 0;
+    for (size_t m = 0; m < data.size(); ++m) {
+      rhs[m] = assemble_rhs(data[m]);
+      const int iterations = gmres(rhs[m], solutions[m], tolerance, max_iterations);
+      if (iterations < 0) return false;
+      worst = std::max(worst, iterations);
+    }
+    data_ = data;
+    solutions_ = std::move(solutions);
+    check_residuals(rhs);
+    if (stats_.max_relative_residual > 10 * tolerance) return false;  // the recurrence drifted from A x − b
+    stats_.iterations = worst;
+    stats_.solve_seconds = wall_seconds() - t0;
+    return true;
+  }
+
   void solve(const std::vector<NeumannData>& data) override {
     const double t0 = wall_seconds();
     const size_t n = dof_handler_.n_dofs();
@@ -325,9 +426,22 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
         umfpack_->solve(solutions_[m]);
       }
     }
-    // Every solve is checked: a failed factorization must be an error, never NaN maps.
+    check_residuals(rhs);
+    if (stats_.max_relative_residual > 1e-6) {
+      std::ostringstream s;
+      s << "Helmholtz solve residual " << stats_.max_relative_residual
+        << " exceeds 1e-6: the factorization is not accurate (matrix near singular)";
+      throw NumericalError(s.str());
+    }
+    stats_.iterations = 0;
+    stats_.solve_seconds = wall_seconds() - t0;
+  }
+
+  // Every solve is checked: a failed factorization must be an error, never NaN maps.
+  void check_residuals(const std::vector<Vector<cplx>>& rhs) {
+    const size_t n = dof_handler_.n_dofs();
     stats_.max_relative_residual = 0;
-    for (size_t m = 0; m < data.size(); ++m) {
+    for (size_t m = 0; m < rhs.size(); ++m) {
       Vector<cplx> residual(n);
       matrix_.vmult(residual, solutions_[m]);
       residual -= rhs[m];
@@ -337,13 +451,6 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
         throw NumericalError("Helmholtz solve produced non-finite values (factorization failed)");
       stats_.max_relative_residual = std::max(stats_.max_relative_residual, rel);
     }
-    if (stats_.max_relative_residual > 1e-6) {
-      std::ostringstream s;
-      s << "Helmholtz solve residual " << stats_.max_relative_residual
-        << " exceeds 1e-6: the factorization is not accurate (matrix near singular)";
-      throw NumericalError(s.str());
-    }
-    stats_.solve_seconds = wall_seconds() - t0;
   }
 
   std::vector<cplx> pressure(int index, const std::vector<Eigen::Vector3d>& points) const override {

@@ -424,18 +424,28 @@ FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const E
 
 }  // namespace
 
-std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
-                                         const TransferOptions& options, int angular_degree,
-                                         const std::vector<std::string>& vtu_paths, double structural_wavelength) {
+std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const TransferBand& band,
+                                        const TransferOptions& options, int angular_degree,
+                                        const std::function<void(size_t, const ModeTransfer&)>& on_done) {
   const double t_start = wall_seconds();
   const TransferPreset& P = options.preset;
   const double c = options.medium.sound_speed;
-  if (!(omega > 0) || !std::isfinite(omega))
-    throw InputError("a mode at " + std::to_string(omega / (2 * M_PI)) + " Hz cannot radiate",
-                     "remove rigid or zero-frequency modes from the modal model");
-  const double k = omega / c, lambda = 2 * M_PI / k;
+  const size_t count = band.data.size();
+  if (band.omegas.size() != count || (!band.solve.empty() && band.solve.size() != count))
+    throw std::invalid_argument("transfer_band: omegas, data and solve differ in length");
+  for (const double omega : band.omegas)
+    if (!(omega > 0) || !std::isfinite(omega))
+      throw InputError("a mode at " + std::to_string(omega / (2 * M_PI)) + " Hz cannot radiate",
+                       "remove rigid or zero-frequency modes from the modal model");
+  auto to_solve = [&](size_t i) { return band.solve.empty() || band.solve[i]; };
+  // The mesh is sized for the band's highest frequency (its shortest wavelength); the PML's
+  // floor in wavelengths is taken at the lowest (its longest).
+  const double omega_max = *std::max_element(band.omegas.begin(), band.omegas.end());
+  const double omega_min = *std::min_element(band.omegas.begin(), band.omegas.end());
+  const double k_top = omega_max / c, lambda = 2 * M_PI / k_top, lambda_longest = 2 * M_PI * c / omega_min;
   const double a = radiator.bounding_radius;
   const bool multipole = P.sampling == "multipole";
+  const std::vector<NeumannData>& data = band.data;
 
   MeshPath path = options.mesh_path;
   if (path == MeshPath::automatic) path = radiator.sphere_radius > 0 ? MeshPath::shells : MeshPath::generic;
@@ -446,21 +456,15 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     throw InputError("the preset '" + P.name + "' (uniform hex layers) needs the shells path (a sphere-like object)",
                      "use another preset for this object");
 
-  // One mesh and one factorization serve every datum (a degenerate multiplet): the mesh is
-  // sized for the highest angular degree among them.
-  const size_t count = data.size();
+  // One mesh serves every datum of the band: it is sized for the highest angular degree among
+  // them.
   std::vector<ModeTransfer> results(count);
   int degree = angular_degree;
   if (degree < 0) {
-    degree = path == MeshPath::generic ? int(std::ceil(k * a)) + 2 : 0;
+    degree = path == MeshPath::generic ? int(std::ceil(k_top * a)) + 2 : 0;
     if (path == MeshPath::shells)
       for (const NeumannData& g : data) degree = std::max(degree, estimate_angular_degree(g, radiator.center, a));
   }
-  // With multipole sampling the shells cost nothing, so at low ka they reach out to kR = 20,
-  // where Ψ1 dominates the samples: close in, the fit would extract the far field from
-  // samples dominated by (kR)^{-n} near-field terms and amplify their errors.
-  const double r_outer = multipole ? std::max(P.sample_outer * a, 20.0 / k) : P.sample_outer * a;
-  const std::vector<double> preset_radii = geometric_radii(P.sample_inner * a, r_outer, P.sample_radii);
   PmlSpec pml;
   pml.profile = P.pml_profile;
   pml.inner_radius = (multipole ? P.projection_radius : P.sample_outer) * a * (1 + P.pml_gap);
@@ -482,7 +486,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     if (P.generic_pml_max_wavelengths > 0)
       pml_thickness =
           std::min(pml_thickness, std::max(P.generic_pml_max_wavelengths * lambda, P.generic_pml_layers * h_simplex));
-    pml_thickness = std::max(pml_thickness, P.generic_pml_wavelengths * lambda);
+    pml_thickness = std::max(pml_thickness, P.generic_pml_wavelengths * lambda_longest);
   }
   pml.outer_radius = pml.inner_radius + pml_thickness;
   const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
@@ -501,7 +505,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     // radiate (N ≥ ka).
     const int n_eff = std::max(degree, 1);
     const int s_order = int(std::ceil(P.angular_points_per_order * n_eff / (4.0 * P.fe_degree)));
-    const int s_wave = int(std::ceil((M_PI / 2) * std::min(k * a, double(n_eff)) / k / h_wave));
+    const int s_wave = int(std::ceil((M_PI / 2) * std::min(k_top * a, double(n_eff)) / k_top / h_wave));
     spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
     solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
   } else {
@@ -523,8 +527,8 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     // 55 Hz): remesh the surface when that is at least twice as coarse.
     TriMesh acoustic_surface;
     const TriMesh* surface = &radiator.surface;
-    if (radiator.open_screen && structural_wavelength > 0 && !options.keep_object_triangles) {  // 0: unknown
-      const double h_surface = std::min({P.max_layer_ratio * a, structural_wavelength / 8, h_simplex});
+    if (radiator.open_screen && band.structural_wavelength > 0 && !options.keep_object_triangles) {  // 0: unknown
+      const double h_surface = std::min({P.max_layer_ratio * a, band.structural_wavelength / 8, h_simplex});
       if (h_surface > 2 * mean_edge_length(radiator.surface, build_edge_topology(radiator.surface))) {
         acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
         surface = &acoustic_surface;
@@ -542,21 +546,11 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   const double need = solver->estimate_factor_bytes(), have = available_memory_bytes();
   if (have > 0 && need > 0.8 * have) {
     std::ostringstream s;
-    s << "the acoustic solve at " << omega / (2 * M_PI) << " Hz needs about " << need / 1e9 << " GB for "
+    s << "the acoustic solve at " << omega_max / (2 * M_PI) << " Hz needs about " << need / 1e9 << " GB for "
       << solver->unknowns() << " unknowns; this machine has " << have / 1e9 << " GB available";
     throw InputError(s.str(), "use --preset draft, fewer or lower modes (--fmax when computing modes), or a machine "
                               "with more memory");
   }
-  solver->factorize(k, c);
-  solver->solve(data);
-  {
-    const HelmholtzStats& st = solver->stats();
-    spdlog::debug("transfer: {:.1f} s to the solution: set-up {:.1f} s, assembly {:.1f} s, factorization {:.1f} s, "
-                  "solve {:.1f} s",
-                  wall_seconds() - t_start, st.setup_seconds, st.assemble_seconds, st.factor_seconds,
-                  st.solve_seconds);
-  }
-
   // Held-out directions: a fixed pseudo-random set, fitted directly, against the grid's
   // bilinear interpolation of Ψ1.
   std::mt19937 rng(options.seed);
@@ -564,14 +558,21 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
   std::vector<Eigen::Vector3d> held_out(48);
   for (auto& d : held_out) d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
 
-  for (size_t index = 0; index < count; ++index) {
-    ModeTransfer& out = results[index];
+  // The map of solution `index` of the solver (datum `slot` of the band, at omega).
+  auto map_mode = [&](int index, size_t slot, double omega) {
+    const double k = omega / c;
+    ModeTransfer& out = results[slot];
+    // With multipole sampling the shells cost nothing, so at low ka they reach out to kR = 20,
+    // where Ψ1 dominates the samples: close in, the fit would extract the far field from
+    // samples dominated by (kR)^{-n} near-field terms and amplify their errors.
+    const double r_outer = multipole ? std::max(P.sample_outer * a, 20.0 / k) : P.sample_outer * a;
+    const std::vector<double> preset_radii = geometric_radii(P.sample_inner * a, r_outer, P.sample_radii);
     out.path = path;
     out.angular_degree = degree;
     out.stats = solver->stats();
-    out.surface_power = solver->radiated_power(int(index), omega, options.medium.air_density);
+    out.surface_power = solver->radiated_power(index, omega, options.medium.air_density);
     out.radiated_power = out.surface_power;
-    if (index < vtu_paths.size() && !vtu_paths[index].empty()) solver->write_vtu(int(index), vtu_paths[index]);
+    if (slot < band.vtu_paths.size() && !band.vtu_paths[slot].empty()) solver->write_vtu(index, band.vtu_paths[slot]);
     std::unique_ptr<OutgoingExpansion> expansion;
     if (multipole) {
       // Degrees above n_max alias into the lower ones in the projection, the radiating ones
@@ -582,7 +583,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
       // degree 27 to 48), which more degrees would only copy.
       int n_max = std::min(degree + int(std::ceil(1.5 * k * a)) + 6, kMaxExpansionDegree);
       for (double previous_tail = HUGE_VAL;;) {
-        auto grown = std::make_unique<OutgoingExpansion>(*solver, int(index), radiator.center, P.projection_radius * a,
+        auto grown = std::make_unique<OutgoingExpansion>(*solver, index, radiator.center, P.projection_radius * a,
                                                          k, n_max, P.expansion_floor);
         if (expansion && grown->tail_fraction() > 0.5 * previous_tail) break;  // levelled off: keep the smaller
         expansion = std::move(grown);
@@ -649,7 +650,7 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
     }
     auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
       return multipole ? expansion->pressure(radii, directions)
-                       : sample_pressure(*solver, int(index), radiator.center, radii, directions);
+                       : sample_pressure(*solver, index, radiator.center, radii, directions);
     };
     const Eigen::MatrixXcd held_samples = shells_pressure(held_out);
 
@@ -693,11 +694,86 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
       spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} "
                    "grid refinements",
                    map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
+  };
+
+  // Distinct frequencies (a degenerate multiplet shares one), ascending; the factorization is
+  // made at the one nearest the band's geometric middle, and the others are solved near it.
+  std::vector<double> frequencies(band.omegas);
+  std::sort(frequencies.begin(), frequencies.end());
+  frequencies.erase(std::unique(frequencies.begin(), frequencies.end()), frequencies.end());
+  size_t factor = 0;
+  const double middle = std::sqrt(omega_min * omega_max);
+  for (size_t f = 1; f < frequencies.size(); ++f)  // the lower of two equally near (to rounding)
+    if (std::abs(std::log(frequencies[f] / middle)) < std::abs(std::log(frequencies[factor] / middle)) - 1e-12)
+      factor = f;
+  std::vector<size_t> order{factor};
+  for (size_t f = 0; f < frequencies.size(); ++f)
+    if (f != factor) order.push_back(f);
+
+  double factored = 0;  // the angular frequency of the current factorization (0: none)
+  auto factorize_at = [&](double omega) {
+    if (factored == omega) return;
+    solver->factorize(omega / c, c);
+    factored = omega;
+  };
+  double unshared = wall_seconds() - t_start;  // mesh and set-up, charged to the first modes solved
+  for (const size_t f : order) {
+    const double omega = frequencies[f];
+    std::vector<size_t> slots;
+    for (size_t i = 0; i < count; ++i)
+      if (band.omegas[i] == omega && to_solve(i)) slots.push_back(i);
+    const double t_group = wall_seconds();
+    if (f == factor) factorize_at(omega);
+    if (slots.empty()) {
+      unshared += wall_seconds() - t_group;
+      continue;
+    }
+    std::vector<NeumannData> group;
+    for (const size_t i : slots) group.push_back(data[i]);
+    bool solved = false;
+    if (f != factor && P.band_max_iterations > 0) {
+      factorize_at(frequencies[factor]);
+      solved = solver->solve_near(omega / c, group, P.band_tolerance, P.band_max_iterations);
+      if (!solved)
+        spdlog::info("transfer: {:.1f} Hz: GMRES on the {:.1f} Hz factorization did not reach {:.0e} in {} "
+                     "iterations; factorizing at {:.1f} Hz",
+                     omega / (2 * M_PI), frequencies[factor] / (2 * M_PI), P.band_tolerance, P.band_max_iterations,
+                     omega / (2 * M_PI));
+    }
+    if (!solved) {
+      factorize_at(omega);
+      solver->solve(group);
+    }
+    const HelmholtzStats& st = solver->stats();
+    spdlog::debug("transfer: {:.1f} Hz solved in {:.1f} s ({}): set-up {:.1f} s, assembly {:.1f} s, factorization "
+                  "{:.1f} s, solve {:.1f} s",
+                  omega / (2 * M_PI), wall_seconds() - t_group + unshared,
+                  st.iterations > 0 ? std::to_string(st.iterations) + " GMRES iterations" : std::string("direct"),
+                  st.setup_seconds, st.assemble_seconds, st.factor_seconds, st.solve_seconds);
+    for (size_t j = 0; j < slots.size(); ++j) {
+      map_mode(int(j), slots[j], omega);
+      results[slots[j]].factored_at_hz = factored / (2 * M_PI);
+    }
+    // The group's modes share its wall time (and the band's set-up, when they are the first).
+    const double seconds = (wall_seconds() - t_group + unshared) / double(slots.size());
+    unshared = 0;
+    for (const size_t i : slots) {
+      results[i].seconds = results[i].map.solve_seconds = seconds;
+      if (on_done) on_done(i, results[i]);
+    }
   }
-  // The solve is shared: each mode of the group is charged its share of the wall time.
-  const double seconds = (wall_seconds() - t_start) / double(count);
-  for (ModeTransfer& out : results) out.seconds = out.map.solve_seconds = seconds;
   return results;
+}
+
+std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega, const std::vector<NeumannData>& data,
+                                         const TransferOptions& options, int angular_degree,
+                                         const std::vector<std::string>& vtu_paths, double structural_wavelength) {
+  TransferBand band;
+  band.omegas.assign(data.size(), omega);
+  band.data = data;
+  band.vtu_paths = vtu_paths;
+  band.structural_wavelength = structural_wavelength;
+  return transfer_band(radiator, band, options, angular_degree);
 }
 
 ModeTransfer transfer_one(const Radiator& radiator, double omega, const NeumannData& g, const TransferOptions& options,
@@ -710,8 +786,9 @@ namespace {
 // The algorithm's revision, raised whenever a change alters the maps computed from the same
 // arguments, so that a sidecar of older code is recomputed rather than reused. 2: the fit
 // weighted per radius; 3: up to highest_degree + 1 terms (multipole sampling) where the
-// preset's terms fail; 4: the generic PML capped in wavelengths at high ka.
-constexpr int kTransferAlgorithmRevision = 4;
+// preset's terms fail; 4: the generic PML capped in wavelengths at high ka; 5: frequency bands
+// (one mesh, one factorization, GMRES near it).
+constexpr int kTransferAlgorithmRevision = 5;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
@@ -723,7 +800,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
-    << p.fit_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
+    << p.fit_tolerance << '|' << p.band_width << '|' << p.band_max_iterations << '|' << p.band_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
@@ -820,8 +897,10 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   }
   mpi_barrier();
 
-  // Degenerate multiplets (eigenvalues equal to 1e-8, i.e. wavenumbers to 5e-9) share one mesh
-  // and one factorization; groups, not modes, are spread over the ranks.
+  // Degenerate multiplets (eigenvalues equal to 1e-8, i.e. wavenumbers to 5e-9) are one
+  // frequency group, solved at its first mode's frequency; consecutive groups within
+  // (1 + band_width) of a band's lowest frequency are one band (transfer_band: one mesh, one
+  // factorization). Bands, not modes, are spread over the ranks.
   std::vector<std::vector<int>> groups;
   for (int i = 0; i < r; ++i) {
     if (groups.empty() || std::abs(model.eigenvalues[i] - model.eigenvalues[groups.back().front()]) >
@@ -829,37 +908,51 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       groups.emplace_back();
     groups.back().push_back(i);
   }
+  std::vector<std::vector<size_t>> bands;  // group indices
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (bands.empty() || model.frequency_hz(groups[g].front()) >
+                             (1 + options.preset.band_width) * model.frequency_hz(groups[bands.back().front()].front()))
+      bands.emplace_back();
+    bands.back().push_back(g);
+  }
   for (int i : options.only_modes)
     if (i < 0 || i >= r)
       throw InputError("--modes " + std::to_string(i) + ": " + modes_path + " has modes 0.." + std::to_string(r - 1),
                        "pick mode indices below " + std::to_string(r));
-  // --modes: a group is solved when it holds a chosen mode (its other modes share the factorization).
-  auto group_chosen = [&](const std::vector<int>& group) {
+  // --modes: a group is solved when it holds a chosen mode (its other modes share the solve).
+  auto group_chosen = [&](size_t g) {
     if (options.only_modes.empty()) return true;
-    for (int i : group)
+    for (int i : groups[g])
       if (std::find(options.only_modes.begin(), options.only_modes.end(), i) != options.only_modes.end()) return true;
     return false;
   };
   int mine = 0;
-  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size))
-    if (group_chosen(groups[gi])) mine += int(groups[gi].size());
-  spdlog::info("transfer: {} modes in {} frequency groups, rank {} of {} solves groups {}, {}, ... ({} modes)", r,
-               groups.size(), rank, size, rank, rank + size, mine);
+  for (size_t b = size_t(rank); b < bands.size(); b += size_t(size))
+    for (size_t g : bands[b])
+      if (group_chosen(g)) mine += int(groups[g].size());
+  spdlog::info("transfer: {} modes in {} frequency groups and {} bands (width {:g}), rank {} of {} solves bands {}, {}, "
+               "... ({} modes)",
+               r, groups.size(), bands.size(), options.preset.band_width, rank, size, rank, rank + size, mine);
   Progress progress("transfer", mine, 0.0);
   const double rho = options.medium.air_density;
-  for (size_t gi = size_t(rank); gi < groups.size(); gi += size_t(size)) {
-    if (!group_chosen(groups[gi])) continue;
-    std::vector<int> todo;
-    for (int i : groups[gi]) {
-      FfatModeMap cached;
-      double damping = 0;
-      if (read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &cached, &damping))
-        ++report->reused;
-      else
-        todo.push_back(i);
-    }
-    if (todo.empty()) {
-      progress.update(report->reused + report->solved);
+  for (size_t b = size_t(rank); b < bands.size(); b += size_t(size)) {
+    // The band's every mode sizes its mesh; the chosen ones not in the sidecar are solved.
+    std::vector<int> modes;
+    std::vector<char> solve;
+    int reused = 0;
+    for (size_t g : bands[b])
+      for (int i : groups[g]) {
+        modes.push_back(i);
+        FfatModeMap cached;
+        double damping = 0;
+        const bool chosen = group_chosen(g);
+        const bool done = chosen && read_sidecar_mode(sidecar_mode_path(sidecar, i), key, &cached, &damping);
+        reused += done;
+        solve.push_back(chosen && !done);
+      }
+    report->reused += reused;
+    if (std::find(solve.begin(), solve.end(), 1) == solve.end()) {
+      if (reused > 0) progress.update(report->reused + report->solved);
       continue;
     }
     if (options.stop_after > 0 && report->solved >= options.stop_after) {
@@ -867,52 +960,57 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
                    sidecar);
       break;
     }
-    const double omega = std::sqrt(model.eigenvalues[todo.front()]);
-    std::vector<NeumannData> data;
-    std::vector<std::string> vtu;
+    TransferBand band;
+    band.solve = solve;
+    band.structural_wavelength = HUGE_VAL;  // the band's shortest
     std::vector<std::shared_ptr<const RowMatrixX3d>> shapes;
-    for (int i : todo) {
-      shapes.push_back(std::make_shared<const RowMatrixX3d>(shape_on_surface(i)));
-      const RowMatrixX3d* shape = shapes.back().get();
-      const double w = std::sqrt(model.eigenvalues[i]);
-      // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions); on a screen
-      // n is the face's own normal (opposite on its two sides), elsewhere the surface's.
-      if (radiator.open_screen)
-        data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
-          return cplx(rho * w * w * locator.value(*shape, x).dot(n));
-        });
-      else
-        data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
-          return cplx(rho * w * w * locator.normal_component(*shape, x));
-        });
-      vtu.emplace_back();
-      if (!options.vtu_dir.empty() &&
-          (options.vtu_modes.empty() ||
-           std::find(options.vtu_modes.begin(), options.vtu_modes.end(), i) != options.vtu_modes.end())) {
-        fs::create_directories(options.vtu_dir);
-        char name[40];
-        std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
-        vtu.back() = (fs::path(options.vtu_dir) / name).string();
+    for (size_t g : bands[b])
+      for (int i : groups[g]) {
+        shapes.push_back(std::make_shared<const RowMatrixX3d>(shape_on_surface(i)));
+        const RowMatrixX3d* shape = shapes.back().get();
+        band.omegas.push_back(std::sqrt(model.eigenvalues[groups[g].front()]));  // the group's frequency
+        const double w = std::sqrt(model.eigenvalues[i]);
+        // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions); on a screen
+        // n is the face's own normal (opposite on its two sides), elsewhere the surface's.
+        if (radiator.open_screen)
+          band.data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+            return cplx(rho * w * w * locator.value(*shape, x).dot(n));
+          });
+        else
+          band.data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+            return cplx(rho * w * w * locator.normal_component(*shape, x));
+          });
+        band.vtu_paths.emplace_back();
+        if (!options.vtu_dir.empty() &&
+            (options.vtu_modes.empty() ||
+             std::find(options.vtu_modes.begin(), options.vtu_modes.end(), i) != options.vtu_modes.end())) {
+          fs::create_directories(options.vtu_dir);
+          char name[40];
+          std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
+          band.vtu_paths.back() = (fs::path(options.vtu_dir) / name).string();
+        }
+        band.structural_wavelength =
+            std::min(band.structural_wavelength, modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]));
       }
-    }
-    double structural_wavelength = HUGE_VAL;  // the group's shortest
-    for (int i : todo)
-      structural_wavelength = std::min(structural_wavelength, modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]));
-    std::vector<ModeTransfer> solved = transfer_modes(radiator, omega, data, options, -1, vtu, structural_wavelength);
-    for (size_t j = 0; j < todo.size(); ++j) {
-      const int i = todo[j];
-      ModeTransfer& t = solved[j];
-      // Each map carries its own mode's frequency (the group's differ by at most 5e-9).
+    // Each mode is written to the sidecar as soon as its map is done.
+    auto finished = [&](size_t slot, const ModeTransfer& solved) {
+      const int i = modes[slot];
+      ModeTransfer t = solved;
+      // Each map carries its own mode's frequency (a group's differ by at most 5e-9).
       t.map.frequency_hz = model.frequency_hz(i);
       t.map.wavenumber = 2 * M_PI * t.map.frequency_hz / options.medium.sound_speed;
       const double w = std::sqrt(model.eigenvalues[i]);
       const double damping = 2 * t.radiated_power / (w * w);  // d_rad = 2W/ω² (DESIGN.md)
+      std::string how;
+      if (t.stats.iterations > 0)
+        how = fmt::format(", {} GMRES iterations on the {:.1f} Hz factorization", t.stats.iterations, t.factored_at_hz);
+      int group_size = 0;
+      for (size_t j = 0; j < modes.size(); ++j) group_size += band.omegas[j] == band.omegas[slot] && solve[j];
+      if (group_size > 1) how += ", one solve for " + std::to_string(group_size) + " modes";
       spdlog::info("mode {} ({:.1f} Hz, {} path{}): {} unknowns, {:.1f} s, M = {}, grid {}x{}, fit residual {:.1e}, "
                    "d_rad {:.3e} 1/s",
-                   i, t.map.frequency_hz, to_string(t.path),
-                   todo.size() > 1 ? ", one factorization for " + std::to_string(todo.size()) + " modes" : "",
-                   t.stats.unknowns, t.seconds, t.map.terms(), t.map.theta.size(), t.map.phi.size(),
-                   t.map.fit_residual, damping);
+                   i, t.map.frequency_hz, to_string(t.path), how, t.stats.unknowns, t.seconds, t.map.terms(),
+                   t.map.theta.size(), t.map.phi.size(), t.map.fit_residual, damping);
       write_atomically(sidecar_mode_path(sidecar, i), [&](const std::string& tmp) {
         h5::File f = h5::File::create(tmp);
         f.set_attr("/", "options_key", key);
@@ -920,8 +1018,9 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
         write_ffat_mode(f, 0, t.map);
       });
       ++report->solved;
-    }
-    progress.update(report->reused + report->solved);
+      progress.update(report->reused + report->solved);
+    };
+    transfer_band(radiator, band, options, -1, finished);
   }
   spdlog::info("transfer: reused {} of {} modes", report->reused, mine);
   mpi_barrier();

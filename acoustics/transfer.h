@@ -7,6 +7,7 @@
 //   shellsound transfer obj.modes.h5 -o obj.ffat.h5 [--preset draft|standard|reference]
 //                      [--mesh-path auto|generic|shells] [--solver zmumps|umfpack] [--vtu DIR]
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,14 @@ struct TransferPreset {
   // Generic path: and at most this many (0: no cap), where pml_thickness·a is thicker. At high ka
   // 0.5a is many wavelengths of tetrahedra that absorb nothing more (0.93 λ at 5 kHz on the can).
   double generic_pml_max_wavelengths = 0.5;
+  // Frequency bands (run_transfer): modes within (1 + band_width) of a band's lowest frequency
+  // share one air mesh (sized for the band's highest) and one factorization; the band's other
+  // frequencies are solved by GMRES preconditioned with it, to band_tolerance in the relative
+  // residual, or factorized themselves when band_max_iterations are not enough. 0: one mesh per
+  // frequency (the modes of a degenerate multiplet always share theirs).
+  double band_width = 0.05;
+  int band_max_iterations = 40;
+  double band_tolerance = 1e-12;
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;
@@ -142,6 +151,7 @@ struct ModeTransfer {
   double expansion_tail = 0;  // multipole sampling: OutgoingExpansion::tail_fraction
   MeshPath path = MeshPath::shells;
   double seconds = 0;
+  double factored_at_hz = 0;  // the frequency of the factorization its solve used (GMRES: another)
 };
 
 // One mode (or one Neumann datum) at angular frequency omega. `angular_degree` < 0: estimated
@@ -160,6 +170,25 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
                                          const TransferOptions& options, int angular_degree = -1,
                                          const std::vector<std::string>& vtu_paths = {},
                                          double structural_wavelength = 0);
+
+// The modes of one frequency band: one air mesh, sized for the band's highest frequency and
+// every datum's degree (and, on screens, the shortest structural_wavelength, as in
+// transfer_modes); one factorization at the frequency nearest the band's geometric middle; each
+// other frequency solved by GMRES preconditioned with it (HelmholtzPmlSolver::solve_near), or
+// factorized itself when GMRES does not converge. Data at one frequency (a degenerate
+// multiplet) share a solve. Data with solve[i] false are not solved but still size the mesh
+// and place the factorization, so that a band resumed with some modes done is solved exactly as
+// the whole band was. on_done(i, result) is called as each datum's map is finished.
+struct TransferBand {
+  std::vector<double> omegas;        // per datum (rad/s)
+  std::vector<NeumannData> data;
+  std::vector<char> solve;           // per datum; empty: all
+  std::vector<std::string> vtu_paths;
+  double structural_wavelength = 0;  // m; 0: unknown
+};
+std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const TransferBand& band,
+                                        const TransferOptions& options, int angular_degree = -1,
+                                        const std::function<void(size_t, const ModeTransfer&)>& on_done = {});
 
 // 2π/k_s, k_s² = ∫|∇w|² dA / ∫w² dA for w = φ·n (P1 on the triangles, area-weighted vertex
 // normals): the Rayleigh quotient of the surface Laplacian, k_s² = n(n+1)/R² for a degree-n

@@ -324,8 +324,8 @@ struct TransferArgs {
   std::string modes_path, out_path, preset = "standard", mesh_path = "auto", solver = "zmumps", vtu_dir;
   std::string pml_profile = "bermudez", open_shell = "screen";
   std::vector<int> vtu_modes, only_modes;
-  int terms = 0, stop_after = 0;
-  double surrogate_thickness = 0;
+  int terms = 0, stop_after = 0, band_iterations = -1;
+  double surrogate_thickness = 0, band_width = -1, band_tolerance = -1;
 };
 
 void add_transfer_command(CLI::App& app, TransferArgs& t) {
@@ -344,8 +344,16 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
   cmd->add_option("--stop-after", t.stop_after,
                   "stop after this many newly solved modes, keeping them in OUT.partial/ for a rerun to reuse");
   cmd->add_option("--modes", t.only_modes,
-                  "solve only these modes (and the degenerate partners sharing their factorization), keeping them in "
+                  "solve only these modes (and the degenerate partners sharing their solve), keeping them in "
                   "OUT.partial/; OUT is written once every mode is there");
+  cmd->add_option("--band-width", t.band_width,
+                  "modes within (1 + W) of a band's lowest frequency share one mesh and one factorization (default: "
+                  "the preset's, 0.05; 0: one per frequency)");
+  cmd->add_option("--band-iterations", t.band_iterations,
+                  "GMRES iterations a band's other frequencies may take on its factorization before they are "
+                  "factorized themselves (default: the preset's, 40; 0: factorize every frequency on the band's mesh)");
+  cmd->add_option("--band-tolerance", t.band_tolerance,
+                  "the relative residual GMRES must reach on a band's factorization (default: the preset's)");
   cmd->add_option("--open-shell", t.open_shell,
                   "open shells: screen (two-sided, the default) | surrogate (thickened, for comparison)")
       ->capture_default_str();
@@ -372,6 +380,21 @@ void add_transfer_command(CLI::App& app, TransferArgs& t) {
     if (!(t.surrogate_thickness >= 0))
       throw InputError("--surrogate-thickness must be >= 0 (metres)", "give the thickness in metres, or 0 for the default");
     o.surrogate_thickness = t.surrogate_thickness;
+    if (t.band_width != -1) {
+      if (!(t.band_width >= 0) || !std::isfinite(t.band_width))
+        throw InputError("--band-width must be >= 0 (a relative frequency width)", "give e.g. 0.05, or 0 for no bands");
+      o.preset.band_width = t.band_width;
+    }
+    if (t.band_iterations != -1) {
+      if (t.band_iterations < 0)
+        throw InputError("--band-iterations must be >= 0", "give e.g. 40, or 0 to factorize every frequency");
+      o.preset.band_max_iterations = t.band_iterations;
+    }
+    if (t.band_tolerance != -1) {
+      if (!(t.band_tolerance > 0 && t.band_tolerance < 1))
+        throw InputError("--band-tolerance must be in (0, 1)", "give a relative residual such as 1e-12");
+      o.preset.band_tolerance = t.band_tolerance;
+    }
     acoustics::run_transfer(t.modes_path, t.out_path, o);
   });
 }

@@ -53,6 +53,25 @@ Eigen::VectorXd modal_volume_velocity(const ModalModel& model) {
   return vol;
 }
 
+void warn_if_listener_inside_maps(const acoustics::FfatMaps& maps, const Eigen::Vector3d& listener) {
+  // A map holds its field from its innermost sample radius outwards (a non-spherical object's
+  // may start well beyond its bounding sphere: README, the default can's maps); inside it the
+  // terms extrapolate.
+  const double distance = (listener - maps.center).norm();
+  int inside = 0;
+  double farthest = 0;
+  for (const acoustics::FfatModeMap& m : maps.modes)
+    if (!m.radii.empty() && distance < m.radii.front()) {
+      ++inside;
+      farthest = std::max(farthest, m.radii.front());
+    }
+  if (inside > 0)
+    spdlog::warn("the listener, {:.3g} m from the maps' centre, is inside the innermost sample radius of {} of {} "
+                 "modes' maps (up to {:.3g} m): their terms extrapolate there; place it beyond {:.3g} m for the "
+                 "maps' accuracy",
+                 distance, inside, maps.modes.size(), farthest, farthest);
+}
+
 Eigen::VectorXcd listener_transfer(const ModalModel& model, const acoustics::FfatMaps* maps, TransferModel transfer,
                                    ListenerSum sum, const Eigen::Vector3d& listener, const AirProperties& air) {
   const int r = model.num_modes();
@@ -65,23 +84,6 @@ Eigen::VectorXcd listener_transfer(const ModalModel& model, const acoustics::Ffa
   if (!(distance > 0)) throw InputError("the listener is at the object's centre", "place the listener outside the object");
   Eigen::VectorXd volume;
   if (transfer == TransferModel::volume_monopole) volume = modal_volume_velocity(model);
-  if (transfer == TransferModel::ffat && maps) {
-    // A map holds its field from its innermost sample radius outwards (a non-spherical object's
-    // may start well beyond its bounding sphere: README, the default can's maps); inside it the
-    // terms extrapolate.
-    int inside = 0;
-    double farthest = 0;
-    for (const acoustics::FfatModeMap& m : maps->modes)
-      if (!m.radii.empty() && distance < m.radii.front()) {
-        ++inside;
-        farthest = std::max(farthest, m.radii.front());
-      }
-    if (inside > 0)
-      spdlog::warn("the listener, {:.3g} m from the maps' centre, is inside the innermost sample radius of {} of {} "
-                   "modes' maps (up to {:.3g} m): their terms extrapolate there; place it beyond {:.3g} m for the "
-                   "maps' accuracy",
-                   distance, inside, maps->modes.size(), farthest, farthest);
-  }
   for (int i = 0; i < r; ++i) {
     const double omega = std::sqrt(model.eigenvalues[i]);
     const double k = omega / (maps ? maps->sound_speed : air.sound_speed);

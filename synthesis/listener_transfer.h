@@ -32,6 +32,10 @@ struct AirProperties {
 Eigen::VectorXcd listener_transfer(const ModalModel& model, const acoustics::FfatMaps* maps, TransferModel transfer,
                                    ListenerSum sum, const Eigen::Vector3d& listener, const AirProperties& air);
 
+// Warns (once per call) when `listener`, in the maps' frame, is inside the innermost sample
+// radius of any mode's map, where its terms extrapolate. Callers check each listener once: a
+// moving object's at its closest approach.
+void warn_if_listener_inside_maps(const acoustics::FfatMaps& maps, const Eigen::Vector3d& listener);
 // V_i = ∮ φ_i·n dS over the surface triangles (outward normals), the net volume change per unit
 // modal amplitude (m³): zero for modes that only move air from side to side.
 Eigen::VectorXd modal_volume_velocity(const ModalModel& model);

@@ -36,6 +36,7 @@ ObjectDynamics build_object_dynamics(const ModalModel& model, const acoustics::F
   d.oscillators.damping = modal_damping(model, maps, options.radiation_damping);
   d.oscillators.sample_rate = sample_rate;
   d.transfer = listener_transfer(model, maps, options.transfer, options.sum, listener, options.air);
+  if (maps && options.transfer == TransferModel::ffat) warn_if_listener_inside_maps(*maps, listener);
   for (const auto& imp : impacts) d.impulses.push_back(modal_impulse(model, imp.vertex, imp.impulse, imp.time));
   d.nonlinear_options = options.nonlinear_options;
   if (options.cubature) attach_nonlinear_remainder(model, *options.cubature, d, options.cubature_storage);

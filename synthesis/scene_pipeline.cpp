@@ -1048,14 +1048,22 @@ class Pipeline {
       const Eigen::Vector3d offset(o.spec->pose.position.x(), o.spec->pose.position.y(), 0.0);
       for (size_t k = 0; k < L; ++k) {
         Eigen::MatrixXcd ck(model.num_modes(), blocks + 1);
+        Eigen::Vector3d closest = Eigen::Vector3d::Constant(HUGE_VAL);  // body frame
         for (int b = 0; b <= blocks; ++b) {
           const BodyPose pose = pose_at(*o.drop, double(b) * block / scene_.sample_rate);
-          ck.col(b) = transfer_at(pose.rotation.transpose() * (scene_.listeners[k] - pose.translation - offset));
+          const Eigen::Vector3d x = pose.rotation.transpose() * (scene_.listeners[k] - pose.translation - offset);
+          ck.col(b) = transfer_at(x);
+          if (maps && opt.transfer == TransferModel::ffat && (x - maps->center).norm() < (closest - maps->center).norm()) closest = x;
         }
+        if (maps && opt.transfer == TransferModel::ffat) warn_if_listener_inside_maps(*maps, closest);  // once, at the closest approach
         C.push_back(ck);
       }
     } else {
-      for (size_t k = 0; k < L; ++k) c.push_back(transfer_at(o.spec->pose.to_body(scene_.listeners[k])));
+      for (size_t k = 0; k < L; ++k) {
+        const Eigen::Vector3d x = o.spec->pose.to_body(scene_.listeners[k]);
+        c.push_back(transfer_at(x));
+        if (maps && opt.transfer == TransferModel::ffat) warn_if_listener_inside_maps(*maps, x);
+      }
     }
     // Linear synthesis of modes [first, first + count) into every channel.
     auto add_linear = [&](int first, int count) {

@@ -434,15 +434,19 @@ TEST(ListenerTransfer, ListenerInsideTheMapsInnermostRadiusIsWarnedAbout) {
   spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
   auto c_near = listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
                                   Eigen::Vector3d(0.15, 0, 0), AirProperties());
+  const std::string transfer_log = log.str();  // the transfer itself stays quiet (called per block)
+  warn_if_listener_inside_maps(maps, Eigen::Vector3d(0.15, 0, 0));
   const std::string near_log = log.str();
   log.str("");
   auto c_far = listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
                                  Eigen::Vector3d(0, 0.5, 0), AirProperties());
+  warn_if_listener_inside_maps(maps, Eigen::Vector3d(0, 0.5, 0));
   const std::string far_log = log.str();
   EXPECT_THROW(listener_transfer(model, &maps, TransferModel::ffat, ListenerSum::phase_correct,
                                  Eigen::Vector3d(0, 0, 0.05), AirProperties()),
                InputError);
   spdlog::set_default_logger(previous);
+  EXPECT_TRUE(transfer_log.empty()) << transfer_log;
   EXPECT_NE(near_log.find("inside the innermost sample radius of 1 of 1"), std::string::npos) << near_log;
   EXPECT_NE(near_log.find("beyond 0.2 m"), std::string::npos) << near_log;
   EXPECT_TRUE(far_log.empty()) << far_log;

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <unistd.h>  // environ
@@ -152,6 +153,67 @@ TEST(TransferGeneric, OscillatingSphereLowKa) { expect_generic_sphere_within(1, 
 // 0.8 λ): measured 1.3e-2 at every radius (README), d_rad −0.78 %; about 50 s.
 TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) { expect_generic_sphere_within(1, 10, 5e-2); }
 
+// A frequency band: the oscillating sphere (shells path, standard) at ka = 2 and 2.06 on one
+// mesh. The higher frequency is solved by GMRES on the lower's factorization: its map is within the preset's 1 % of the exact field at 3a, its
+// radiation damping within 1 %, and it equals, to 1e-10, the map of a direct factorization at its
+// own frequency on the same mesh (band_max_iterations = 0).
+TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
+  const double a = 0.1;
+  Medium medium;
+  SphereRadiator sphere;
+  sphere.n = 1;
+  sphere.m = 0;
+  sphere.radius = a;
+  Radiator radiator = make_radiator(make_geodesic_sphere(a, 8));
+  radiator.center.setZero();
+  radiator.bounding_radius = radiator.sphere_radius = a;
+  TransferBand band;
+  for (const double ka : {2.0, 2.06}) {
+    const double omega = ka / a * medium.sound_speed;
+    band.omegas.push_back(omega);
+    band.data.push_back([=](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
+      return std::complex<double>(medium.air_density * omega * omega * normal_displacement(sphere, a * x.normalized()));
+    });
+  }
+  TransferOptions options;
+  options.medium = medium;
+  options.mesh_path = MeshPath::shells;
+  const std::vector<ModeTransfer> near = transfer_band(radiator, band, options, 1);
+  options.preset.band_max_iterations = 0;
+  const std::vector<ModeTransfer> direct = transfer_band(radiator, band, options, 1);
+  ASSERT_EQ(near.size(), 2u);
+  // The factorization is made at the frequency nearest the band's geometric middle, the lower
+  // of two equally near: ka = 2. The other is solved near it.
+  const size_t factored = 0, iterated = 1;
+  EXPECT_EQ(near[factored].stats.iterations, 0);
+  EXPECT_GT(near[iterated].stats.iterations, 0);
+  EXPECT_LE(near[iterated].stats.iterations, 40);
+  EXPECT_NEAR(near[iterated].factored_at_hz, band.omegas[factored] / (2 * M_PI), 1e-9);
+  EXPECT_EQ(direct[iterated].stats.iterations, 0);
+  EXPECT_EQ(near[iterated].stats.unknowns, direct[iterated].stats.unknowns);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  for (size_t f = 0; f < 2; ++f) {
+    const double omega = band.omegas[f];
+    double err = 0, diff = 0, scale = 0;
+    for (int d = 0; d < 200; ++d) {
+      const Eigen::Vector3d x = 3 * a * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      const std::complex<double> exact = exact_pressure(sphere, medium, omega, x);
+      err = std::max(err, std::abs(near[f].map.pressure(x) - exact));
+      diff = std::max(diff, std::abs(near[f].map.pressure(x) - direct[f].map.pressure(x)));
+      scale = std::max(scale, std::abs(exact));
+    }
+    const double damping = 2 * near[f].radiated_power / (omega * omega);
+    std::printf("band, ka %.2f: %d GMRES iterations, error at 3a %.2e, against the direct solve %.1e, d_rad/exact - 1 "
+                "%.1e\n",
+                omega * a / medium.sound_speed, near[f].stats.iterations, err / scale, diff / scale,
+                damping / exact_radiation_damping(sphere, medium, omega) - 1);
+    EXPECT_LE(err / scale, 1e-2);
+    EXPECT_LE(diff / scale, 1e-10);
+    EXPECT_NEAR(damping / exact_radiation_damping(sphere, medium, omega), 1.0, 1e-2);
+  }
+}
+
 // ZMUMPS (LDL^T, sym = 2) and UMFPACK (LU) solve the same complex symmetric system.
 TEST(TransferShells, ZmumpsAndUmfpackAgree) {
   const auto a = run(2, 1, 2.0, "draft", 0, LinearSolverKind::zmumps);
@@ -251,8 +313,8 @@ TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiR
   text << std::ifstream(log).rdbuf();
   ASSERT_EQ(WEXITSTATUS(status), 0) << text.str();
   // Rank 0 solves the quintuplet (modes 0-4), so the line of mode 5 is rank 1's.
-  EXPECT_NE(text.str().find("rank 0 of 2 solves groups 0, 2, ... (5 modes)"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("rank 1 of 2 solves groups 1, 3, ... (1 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank 0 of 2 solves bands 0, 2, ... (5 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank 1 of 2 solves bands 1, 3, ... (1 modes)"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("mode 5 ("), std::string::npos) << text.str();
   const FfatMaps c = read_ffat_file(parallel);
   ASSERT_EQ(maps.modes.size(), c.modes.size());
