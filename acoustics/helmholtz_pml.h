@@ -83,8 +83,9 @@ class HelmholtzPmlSolver {
   // the preconditioner: A(k) is assembled (the factors are kept) and GMRES on A(k) A(k0)⁻¹
   // iterates until ||A(k) x − b|| ≤ tolerance ||b|| for every datum. The preconditioned
   // operator is I − A(k0)⁻¹ (A(k0) − A(k)), close to I for |k − k0| ≪ k away from resonances.
-  // Returns false, keeping no solution, when max_iterations are not enough: the caller then
-  // factorizes at k. Throws NumericalError on non-finite values.
+  // Returns false, keeping no solution, when max_iterations are not enough (stats() then holds
+  // the relative residual GMRES reached): the caller factorizes at k. Throws NumericalError on
+  // non-finite values.
   virtual bool solve_near(double k, const std::vector<NeumannData>& data, double tolerance, int max_iterations) = 0;
   // Complex pressure of solution `index` at points inside the physical region.
   virtual std::vector<std::complex<double>> pressure(int index, const std::vector<Eigen::Vector3d>& points) const = 0;

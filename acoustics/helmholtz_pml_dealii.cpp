@@ -366,6 +366,7 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
       g[size_t(j)] = cs[size_t(j)] * g[size_t(j)];
       if (!std::isfinite(std::abs(g[size_t(j) + 1])))
         throw NumericalError("GMRES on the Helmholtz matrix produced non-finite values");
+      gmres_residual_ = std::abs(g[size_t(j) + 1]) / beta;
       if (std::abs(g[size_t(j) + 1]) <= tolerance * beta || norm == 0) {
         done = j + 1;
         break;
@@ -393,7 +394,10 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     for (size_t m = 0; m < data.size(); ++m) {
       rhs[m] = assemble_rhs(data[m]);
       const int iterations = gmres(rhs[m], solutions[m], tolerance, max_iterations);
-      if (iterations < 0) return false;
+      if (iterations < 0) {
+        stats_.max_relative_residual = gmres_residual_;  // where GMRES stopped
+        return false;
+      }
       worst = std::max(worst, iterations);
     }
     data_ = data;
@@ -532,6 +536,7 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   SparseMatrix<cplx> matrix_;
   std::unique_ptr<GridTools::Cache<3>> cache_;
   ZmumpsSymmetricSolver zmumps_;
+  double gmres_residual_ = 0;  // the last GMRES iteration's relative residual estimate
   std::unique_ptr<SparseDirectUMFPACK> umfpack_;
   std::vector<NeumannData> data_;
   std::vector<Vector<cplx>> solutions_;

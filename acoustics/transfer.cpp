@@ -573,6 +573,7 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     out.surface_power = solver->radiated_power(index, omega, options.medium.air_density);
     out.radiated_power = out.surface_power;
     if (slot < band.vtu_paths.size() && !band.vtu_paths[slot].empty()) solver->write_vtu(index, band.vtu_paths[slot]);
+    const double t_map = wall_seconds();
     std::unique_ptr<OutgoingExpansion> expansion;
     if (multipole) {
       // Degrees above n_max alias into the lower ones in the projection, the radiating ones
@@ -615,6 +616,7 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     // Past kMaxFfatTerms the innermost radius moves out until the degrees the terms cannot hold
     // fall below the fit tolerance there (they decay like (kR)^{−n−1}): the map then starts
     // further out, which its radii record.
+    const double t_expanded = wall_seconds();
     int max_terms = options.terms > 0 ? options.terms : P.max_terms;
     std::vector<double> radii = preset_radii;
     if (multipole) {
@@ -658,10 +660,13 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     // until the held-out error is met.
     int ntheta = std::max(9, 2 * (degree + 2) + 1);
     FfatModeMap& map = out.map;
+    const double t_terms = wall_seconds();
     for (int refinement = 0;; ++refinement) {
+      const double t_grid = wall_seconds();
       const int nphi = 2 * (ntheta - 1);
       const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(ntheta, nphi);
       const Eigen::MatrixXcd samples = shells_pressure(directions);
+      const double t_sampled = wall_seconds();
       int terms = options.terms;
       const FfatFit fit =
           terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, max_terms, &terms);
@@ -687,6 +692,8 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
         scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
       }
       out.angular_error = scale > 0 ? err / scale : 0;
+      spdlog::debug("mode at {:.1f} Hz: grid {}x{}: sampled in {:.1f} s, fitted and checked in {:.1f} s", omega / (2 * M_PI),
+                    ntheta, nphi, t_sampled - t_grid, wall_seconds() - t_sampled);
       if (out.angular_error <= P.angular_tolerance || refinement >= P.max_grid_refinements) break;
       ntheta = 2 * ntheta - 1;
     }
@@ -694,6 +701,9 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} "
                    "grid refinements",
                    map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
+    spdlog::debug("mode at {:.1f} Hz: map in {:.1f} s: expansion {:.1f} s, terms and radii {:.1f} s, grids {:.1f} s",
+                  omega / (2 * M_PI), wall_seconds() - t_map, t_expanded - t_map, t_terms - t_expanded,
+                  wall_seconds() - t_terms);
   };
 
   // Distinct frequencies (a degenerate multiplet shares one), ascending; the factorization is
@@ -736,9 +746,9 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       solved = solver->solve_near(omega / c, group, P.band_tolerance, P.band_max_iterations);
       if (!solved)
         spdlog::info("transfer: {:.1f} Hz: GMRES on the {:.1f} Hz factorization did not reach {:.0e} in {} "
-                     "iterations; factorizing at {:.1f} Hz",
+                     "iterations (it reached {:.1e}); factorizing at {:.1f} Hz",
                      omega / (2 * M_PI), frequencies[factor] / (2 * M_PI), P.band_tolerance, P.band_max_iterations,
-                     omega / (2 * M_PI));
+                     solver->stats().max_relative_residual, omega / (2 * M_PI));
     }
     if (!solved) {
       factorize_at(omega);

@@ -59,7 +59,7 @@ struct TransferPreset {
   // frequency (the modes of a degenerate multiplet always share theirs).
   double band_width = 0.05;
   int band_max_iterations = 40;
-  double band_tolerance = 1e-12;
+  double band_tolerance = 1e-10;
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;

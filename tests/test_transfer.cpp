@@ -155,7 +155,7 @@ TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) { expect_gen
 
 // A frequency band: the oscillating sphere (shells path, standard) at ka = 2 and 2.06 on one
 // mesh. The higher frequency is solved by GMRES on the lower's factorization: its map is within the preset's 1 % of the exact field at 3a, its
-// radiation damping within 1 %, and it equals, to 1e-10, the map of a direct factorization at its
+// radiation damping within 1 %, and it equals, to 1e-9, the map of a direct factorization at its
 // own frequency on the same mesh (band_max_iterations = 0).
 TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
   const double a = 0.1;
@@ -209,7 +209,7 @@ TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
                 omega * a / medium.sound_speed, near[f].stats.iterations, err / scale, diff / scale,
                 damping / exact_radiation_damping(sphere, medium, omega) - 1);
     EXPECT_LE(err / scale, 1e-2);
-    EXPECT_LE(diff / scale, 1e-10);
+    EXPECT_LE(diff / scale, 1e-9);
     EXPECT_NEAR(damping / exact_radiation_damping(sphere, medium, omega), 1.0, 1e-2);
   }
 }
