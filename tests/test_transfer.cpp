@@ -237,6 +237,24 @@ std::string without_mpi_environment() {
   return prefix + " ";
 }
 
+// Every mode's Ψ_j equal to 1e-12 relative (the resume and MPI requirement: the datasets of an
+// uninterrupted serial run), and the radiation dampings to `damping_tolerance` relative (0: to
+// the last bits, EXPECT_DOUBLE_EQ).
+void expect_same_datasets(const FfatMaps& a, const FfatMaps& b, double damping_tolerance) {
+  ASSERT_EQ(a.modes.size(), b.modes.size());
+  for (size_t i = 0; i < a.modes.size(); ++i) {
+    ASSERT_EQ(a.modes[i].terms(), b.modes[i].terms()) << "mode " << i;
+    for (int j = 0; j < a.modes[i].terms(); ++j)
+      EXPECT_LE((a.modes[i].psi[size_t(j)] - b.modes[i].psi[size_t(j)]).norm(), 1e-12 * a.modes[i].psi[size_t(j)].norm())
+          << "mode " << i << " term " << j;
+    if (damping_tolerance == 0)
+      EXPECT_DOUBLE_EQ(a.radiation_damping[i], b.radiation_damping[i]) << "mode " << i;
+    else
+      EXPECT_NEAR(a.radiation_damping[i], b.radiation_damping[i], damping_tolerance * a.radiation_damping[i])
+          << "mode " << i;
+  }
+}
+
 class TransferFiles : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -293,13 +311,7 @@ TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiR
   EXPECT_EQ(report.solved, model_.num_modes() - 5);
   const FfatMaps b = read_ffat_file(out2);
   ASSERT_EQ(maps.modes.size(), b.modes.size());
-  for (size_t i = 0; i < maps.modes.size(); ++i) {
-    ASSERT_EQ(maps.modes[i].terms(), b.modes[i].terms());
-    for (int j = 0; j < maps.modes[i].terms(); ++j)
-      EXPECT_LE((maps.modes[i].psi[size_t(j)] - b.modes[i].psi[size_t(j)]).norm(),
-                1e-12 * maps.modes[i].psi[size_t(j)].norm());
-    EXPECT_DOUBLE_EQ(maps.radiation_damping[i], b.radiation_damping[i]);
-  }
+  expect_same_datasets(maps, b, 0);  // the same computation, resumed
 
   // Scale-out (here, to share the serial run): `mpirun -np 2 shellsound transfer` gives rank 1
   // the second frequency group and writes the serial run's datasets (1e-12 relative).
@@ -319,14 +331,7 @@ TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiR
   const FfatMaps c = read_ffat_file(parallel);
   ASSERT_EQ(maps.modes.size(), c.modes.size());
   EXPECT_EQ(c.provenance.at("mpi_ranks"), "2");
-  for (size_t i = 0; i < maps.modes.size(); ++i) {
-    ASSERT_EQ(maps.modes[i].terms(), c.modes[i].terms());
-    for (int j = 0; j < maps.modes[i].terms(); ++j)
-      EXPECT_LE((maps.modes[i].psi[size_t(j)] - c.modes[i].psi[size_t(j)]).norm(),
-                1e-12 * maps.modes[i].psi[size_t(j)].norm())
-          << "mode " << i << " term " << j;
-    EXPECT_NEAR(maps.radiation_damping[i], c.radiation_damping[i], 1e-12 * maps.radiation_damping[i]);
-  }
+  expect_same_datasets(maps, c, 1e-12);
 }
 
 // --modes: only the chosen mode's group is solved and the output waits for the rest; a rerun
