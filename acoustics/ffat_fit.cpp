@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "acoustics/spherical_functions.h"
@@ -50,39 +51,57 @@ void check_inputs(double k, const std::vector<double>& radii, const Eigen::Matri
                          "the acoustic solve that produced it failed; recompute it");
 }
 
+// q_i = p_i / h_0(kR_i), x_i = 1/(kR_i) (formulas.md §2.4).
+void radial_basis(double k, const std::vector<double>& radii, Eigen::VectorXd* x, Eigen::VectorXcd* h0) {
+  const Eigen::Index nr = Eigen::Index(radii.size());
+  x->resize(nr);
+  h0->resize(nr);
+  for (Eigen::Index i = 0; i < nr; ++i) {
+    (*x)(i) = 1.0 / (k * radii[size_t(i)]);
+    (*h0)(i) = spherical_hankel1(0, k * radii[size_t(i)]);
+  }
+}
+
+// Row weights w_i = 1 / max_d |q_i,d|: each radius's misfit counts relative to the field there,
+// which is how a map is judged (max_d |p − p_exact| / max_d |p_exact| at each R). Unweighted
+// in q, the innermost radius dominates at low kR, where a field of degree n grows as x^n: its
+// misfit, from any wave the M terms cannot hold, then goes into Ψ_1 (n = 3 at ka = 0.1 on the
+// shells path: 3.2e-2 in the far field against 5.4e-3 at the radii; weighted, 5.4e-3 too).
+Eigen::VectorXd row_weights(const Eigen::MatrixXcd& q) {
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(q.rows());
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    const double largest = q.row(i).cwiseAbs().maxCoeff();
+    if (largest > 0.0) w(i) = 1.0 / largest;
+  }
+  return w;
+}
+
+// V(i, j) = w_i x_i^{j-1} / s_j with the column scaling s_j = max_i w_i x_i^{j-1}.
+Eigen::MatrixXd scaled_design(const Eigen::VectorXd& x, const Eigen::VectorXd& w, int terms, Eigen::VectorXd* scale) {
+  Eigen::MatrixXd V(x.size(), terms);
+  scale->resize(terms);
+  for (Eigen::Index j = 0; j < terms; ++j) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) V(i, j) = w(i) * std::pow(x(i), double(j));
+    (*scale)(j) = V.col(j).maxCoeff();
+    V.col(j) /= (*scale)(j);
+  }
+  return V;
+}
+
 }  // namespace
 
 FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms) {
   check_inputs(k, radii, pressure, terms);
   const Eigen::Index nr = Eigen::Index(radii.size()), nd = pressure.cols(), M = terms;
 
-  // q_i = p_i / h_0(kR_i), x_i = 1/(kR_i) (formulas.md §2.4).
-  Eigen::VectorXd x(nr);
-  Eigen::VectorXcd h0(nr);
-  for (Eigen::Index i = 0; i < nr; ++i) {
-    x(i) = 1.0 / (k * radii[size_t(i)]);
-    h0(i) = spherical_hankel1(0, k * radii[size_t(i)]);
-  }
+  Eigen::VectorXd x;
+  Eigen::VectorXcd h0;
+  radial_basis(k, radii, &x, &h0);
   const Eigen::MatrixXcd q = h0.cwiseInverse().asDiagonal() * pressure;
+  const Eigen::VectorXd w = row_weights(q);
 
-  // Row weights w_i = 1 / max_d |q_i,d|: each radius's misfit counts relative to the field there,
-  // which is how a map is judged (max_d |p − p_exact| / max_d |p_exact| at each R). Unweighted
-  // in q, the innermost radius dominates at low kR, where a field of degree n grows as x^n: its
-  // misfit, from any wave the M terms cannot hold, then goes into Ψ_1 (n = 3 at ka = 0.1 on the
-  // shells path: 3.2e-2 in the far field against 5.4e-3 at the radii; weighted, 5.4e-3 too).
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(nr);
-  for (Eigen::Index i = 0; i < nr; ++i) {
-    const double largest = q.row(i).cwiseAbs().maxCoeff();
-    if (largest > 0.0) w(i) = 1.0 / largest;
-  }
-  // Column scaling by s_j = max_i w_i x_i^{j-1}.
-  Eigen::MatrixXd V(nr, M);
-  Eigen::VectorXd scale(M);
-  for (Eigen::Index j = 0; j < M; ++j) {
-    for (Eigen::Index i = 0; i < nr; ++i) V(i, j) = w(i) * std::pow(x(i), double(j));
-    scale(j) = V.col(j).maxCoeff();
-    V.col(j) /= scale(j);
-  }
+  Eigen::VectorXd scale;
+  const Eigen::MatrixXd V = scaled_design(x, w, int(M), &scale);
 
   // V is real: solve the real and imaginary parts of all directions as one real right-hand side.
   Eigen::MatrixXd rhs(nr, 2 * nd);
@@ -116,6 +135,59 @@ FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::Matrix
   fit.relative_residual = max_p > 0.0 ? max_r / max_p : 0.0;
   fit.direction_residual = worst;
   return fit;
+}
+
+std::vector<double> ffat_leave_one_out_misfits(double k, const std::vector<double>& radii,
+                                               const Eigen::MatrixXcd& pressure, int max_terms) {
+  check_inputs(k, radii, pressure, max_terms);
+  const Eigen::Index nr = Eigen::Index(radii.size());
+  if (nr < max_terms + 2)
+    throw std::invalid_argument("ffat_leave_one_out_misfits: " + std::to_string(nr) + " radii for M = " +
+                                std::to_string(max_terms) + " (needs M + 2: the fit without one radius needs M + 1)");
+  Eigen::VectorXd x;
+  Eigen::VectorXcd h0;
+  radial_basis(k, radii, &x, &h0);
+  const Eigen::VectorXd w = row_weights(h0.cwiseInverse().asDiagonal() * pressure);
+  // p = Z Qᴴ with Qᴴ's rows orthonormal (Z = Rᴴ from the QR of pᴴ): Z's columns are combinations
+  // of the directions' samples, so fitting them is fitting data (backward stable, where an
+  // explicit pseudo-inverse of V at M = 16 loses the misfit's digits), and
+  // ‖p̂_o − p_o‖ = ‖Ẑ_o − Z_o‖ since the fit is linear with the row weights fixed.
+  Eigen::MatrixXcd Z;
+  if (pressure.cols() > nr) {
+    const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(pressure.adjoint());
+    Z = qr.matrixQR().topRows(nr).triangularView<Eigen::Upper>().toDenseMatrix().adjoint();
+  } else {
+    Z = pressure;
+  }
+  const Eigen::Index nz = Z.cols();
+  std::vector<double> misfit(size_t(max_terms), 0.0);
+  for (Eigen::Index o = 0; o < nr; ++o) {
+    Eigen::VectorXd x_rest(nr - 1), w_rest(nr - 1);
+    Eigen::MatrixXd rhs(nr - 1, 2 * nz);  // fit_ffat's w_i q_i, real and imaginary parts
+    for (Eigen::Index i = 0, r = 0; i < nr; ++i)
+      if (i != o) {
+        x_rest(r) = x(i);
+        w_rest(r) = w(i);
+        const Eigen::RowVectorXcd q = Z.row(i) * (w(i) / h0(i));
+        rhs.row(r).head(nz) = q.real();
+        rhs.row(r++).tail(nz) = q.imag();
+      }
+    const double scale_o = Z.row(o).norm();
+    for (int M = 1; M <= max_terms; ++M) {
+      Eigen::VectorXd scale;
+      const Eigen::MatrixXd V = scaled_design(x_rest, w_rest, M, &scale);
+      const Eigen::MatrixXd c = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(V).solve(rhs);
+      Eigen::RowVectorXcd predicted = Eigen::RowVectorXcd::Zero(nz);
+      for (int j = 0; j < M; ++j) {
+        const double xj = std::pow(x(o), double(j)) / scale(j);
+        predicted.real() += xj * c.row(j).head(nz);
+        predicted.imag() += xj * c.row(j).tail(nz);
+      }
+      predicted *= h0(o);
+      if (scale_o > 0) misfit[size_t(M - 1)] = std::max(misfit[size_t(M - 1)], (predicted - Z.row(o)).norm() / scale_o);
+    }
+  }
+  return misfit;
 }
 
 double extra_term_contribution(const FfatFit& fit, double k, const std::vector<double>& radii,

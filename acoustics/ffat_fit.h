@@ -34,6 +34,16 @@ struct FfatFit {
 // number of rows, non-finite samples or k <= 0.
 FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::MatrixXcd& pressure, int terms);
 
+// Leave-one-radius-out misfits of fit_ffat's fits, for M = 1..max_terms (entry M − 1): the largest
+// over radii o of ‖p̂_o − p_o‖ / ‖p_o‖ over the directions, p̂_o being radius o's samples as
+// predicted by the M-term fit to all the other radii. With the row weights fixed (each depends
+// only on its own row) the fit is linear in the samples, so the fits run on the nR columns of a
+// QR reduction of the samples instead of on every direction: the cost of an nR-direction fit
+// per (M, o) after one QR. Needs nR ≥ max_terms + 2 (std::invalid_argument otherwise); the inputs
+// are checked as fit_ffat's.
+std::vector<double> ffat_leave_one_out_misfits(double k, const std::vector<double>& radii,
+                                               const Eigen::MatrixXcd& pressure, int max_terms);
+
 // Contribution of the fit's last term j = M at the sample radii (formulas.md §2.3's test of an
 // extra term): max over directions d and radii i of |Ψ_M,d| (kR_i)^{1-M} |h_0(kR_i)|, relative
 // to max_{d,i} |p_d,i|. Near machine precision when the field holds only M-1 terms.

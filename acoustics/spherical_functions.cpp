@@ -1,5 +1,6 @@
 #include "acoustics/spherical_functions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
@@ -71,6 +72,105 @@ double real_spherical_harmonic(int n, int m, double theta, double phi) {
   if (m == 0) return p;
   const double sqrt2 = 1.4142135623730950488016887242097;
   return sqrt2 * p * (m > 0 ? std::cos(am * phi) : std::sin(am * phi));
+}
+
+std::vector<double> normalized_legendre_table(int n_max, double x) {
+  if (n_max < 0) throw std::invalid_argument("normalized_legendre_table: need n_max >= 0");
+  std::vector<double> table(size_t((n_max + 1) * (n_max + 2) / 2));
+  auto at = [&](int n, int m) -> double& { return table[size_t(n * (n + 1) / 2 + m)]; };
+  // The arithmetic of normalized_legendre, operation for operation, so that the two agree exactly.
+  const double s = std::sqrt(std::max(0.0, (1.0 - x) * (1.0 + x)));
+  double pmm = 1.0 / std::sqrt(4.0 * kPi);
+  for (int m = 0; m <= n_max; ++m) {
+    if (m > 0) pmm *= std::sqrt((2.0 * m + 1.0) / (2.0 * m)) * s;
+    at(m, m) = pmm;
+    if (m == n_max) break;
+    at(m + 1, m) = std::sqrt(2.0 * m + 3.0) * x * pmm;
+    for (int l = m + 2; l <= n_max; ++l) {
+      const double ll = double(l), mm = double(m);
+      const double a = std::sqrt((4.0 * ll * ll - 1.0) / (ll * ll - mm * mm));
+      const double b = std::sqrt(((ll - 1.0) * (ll - 1.0) - mm * mm) / (4.0 * (ll - 1.0) * (ll - 1.0) - 1.0));
+      at(l, m) = a * (x * at(l - 1, m) - b * at(l - 2, m));
+    }
+  }
+  return table;
+}
+
+std::vector<double> real_spherical_harmonics_upto(int n_max, double theta, double phi) {
+  const std::vector<double> p = normalized_legendre_table(n_max, std::cos(theta));
+  std::vector<double> cos_m(size_t(n_max + 1)), sin_m(size_t(n_max + 1));
+  for (int m = 0; m <= n_max; ++m) {
+    cos_m[size_t(m)] = std::cos(m * phi);
+    sin_m[size_t(m)] = std::sin(m * phi);
+  }
+  const double sqrt2 = 1.4142135623730950488016887242097;
+  std::vector<double> y(size_t((n_max + 1) * (n_max + 1)));
+  for (int n = 0, q = 0; n <= n_max; ++n)
+    for (int m = -n; m <= n; ++m, ++q) {
+      const int am = std::abs(m);
+      const double pn = p[size_t(n * (n + 1) / 2 + am)];
+      y[size_t(q)] = m == 0 ? pn : sqrt2 * pn * (m > 0 ? cos_m[size_t(am)] : sin_m[size_t(am)]);
+    }
+  return y;
+}
+
+namespace {
+// A B of a real A and a complex B as two real products (a complex product on a cast A would copy
+// it as complex and do four times the flops).
+Eigen::MatrixXcd real_times_complex(const Eigen::MatrixXd& A, const Eigen::MatrixXcd& B) {
+  const Eigen::MatrixXd re = A * B.real(), im = A * B.imag();
+  Eigen::MatrixXcd product(re.rows(), re.cols());
+  product.real() = re;
+  product.imag() = im;
+  return product;
+}
+
+void check_harmonic_sum(const char* who, const Eigen::MatrixXcd& B, int n_max) {
+  if (n_max < 0 || B.rows() != Eigen::Index((n_max + 1) * (n_max + 1)))
+    throw std::invalid_argument(std::string(who) + ": B has " + std::to_string(B.rows()) + " rows for degree " +
+                                std::to_string(n_max) + " (needs (n_max + 1)^2)");
+}
+}  // namespace
+
+Eigen::MatrixXcd harmonic_sum_at(const Eigen::MatrixXcd& B, int n_max, const std::vector<double>& theta,
+                                 const std::vector<double>& phi) {
+  check_harmonic_sum("harmonic_sum_at", B, n_max);
+  if (theta.size() != phi.size())
+    throw std::invalid_argument("harmonic_sum_at: " + std::to_string(theta.size()) + " polar and " +
+                                std::to_string(phi.size()) + " azimuthal angles (one pair per direction)");
+  // f = (Y B)ᵀ with Y(d, q) = Y_q(θ_d, φ_d).
+  Eigen::MatrixXd Y(Eigen::Index(theta.size()), B.rows());
+  for (size_t d = 0; d < theta.size(); ++d) {
+    const std::vector<double> y = real_spherical_harmonics_upto(n_max, theta[d], phi[d]);
+    Y.row(Eigen::Index(d)) = Eigen::Map<const Eigen::RowVectorXd>(y.data(), Eigen::Index(y.size()));
+  }
+  return real_times_complex(Y, B).transpose();
+}
+
+// Y_nm(θ, φ) = P̄_n^|m|(cos θ) T_m(φ) with T_0 = 1, T_m = √2 cos mφ, T_−m = √2 sin mφ, so
+//   f_i(θ_t, φ_f) = Σ_m T_m(φ_f) L_m(θ_t, i),   L_m(θ, i) = Σ_{n ≥ |m|} P̄_n^|m|(cos θ) B(nm, i):
+// (2N+1) multiply-adds per direction and column, and (N+1)² per θ, where harmonic_sum_at spends
+// (N+1)² per direction (at N = 48 on a 257×512 grid, 25× fewer).
+Eigen::MatrixXcd harmonic_sum_on_grid(const Eigen::MatrixXcd& B, int n_max, const std::vector<double>& theta,
+                                      const std::vector<double>& phi) {
+  check_harmonic_sum("harmonic_sum_on_grid", B, n_max);
+  const int N = n_max, orders = 2 * N + 1;
+  const Eigen::Index nphi = Eigen::Index(phi.size());
+  const double sqrt2 = 1.4142135623730950488016887242097;
+  Eigen::MatrixXd T(nphi, orders);  // column m + N
+  for (Eigen::Index f = 0; f < nphi; ++f)
+    for (int m = -N; m <= N; ++m)
+      T(f, m + N) = m == 0 ? 1.0 : sqrt2 * (m > 0 ? std::cos(m * phi[size_t(f)]) : std::sin(-m * phi[size_t(f)]));
+  Eigen::MatrixXcd values(B.cols(), Eigen::Index(theta.size()) * nphi);
+  Eigen::MatrixXcd L(orders, B.cols());
+  for (size_t t = 0; t < theta.size(); ++t) {
+    const std::vector<double> P = normalized_legendre_table(N, std::cos(theta[t]));
+    L.setZero();
+    for (int n = 0, q = 0; n <= N; ++n)
+      for (int m = -n; m <= n; ++m, ++q) L.row(m + N) += P[size_t(n * (n + 1) / 2 + std::abs(m))] * B.row(q);
+    values.middleCols(Eigen::Index(t) * nphi, nphi) = real_times_complex(T, L).transpose();
+  }
+  return values;
 }
 
 std::complex<double> complex_spherical_harmonic(int n, int m, double theta, double phi) {

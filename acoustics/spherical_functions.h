@@ -28,6 +28,25 @@ std::vector<std::complex<double>> spherical_hankel1_upto(int nmax, double x);
 // factorials, stable for all n used here). Throws std::invalid_argument for |m| > n or n < 0.
 double real_spherical_harmonic(int n, int m, double theta, double phi);
 
+// P̄_n^m(x) = N_nm P_n^m(x) for 0 ≤ m ≤ n ≤ n_max (as real_spherical_harmonic, without the
+// Condon–Shortley phase), at index n(n+1)/2 + m: one pass of the same recurrences, O(n_max²)
+// (real_spherical_harmonic is O(n) each), equal to it to the last bit.
+std::vector<double> normalized_legendre_table(int n_max, double x);
+
+// Every real_spherical_harmonic(n, m, θ, φ) with n ≤ n_max, at index n² + n + m (n = 0.., m = −n..n),
+// from normalized_legendre_table and one cos/sin per order: equal to it to the last bit.
+std::vector<double> real_spherical_harmonics_upto(int n_max, double theta, double phi);
+
+// f_i(θ_d, φ_d) = Σ_q B(q, i) Y_q(θ_d, φ_d) over the real harmonics of degree ≤ n_max (q in
+// real_spherical_harmonics_upto's order), e.g. an outgoing wave's B(nm, i) = c_nm h_n(kR_i):
+// [B.cols(), D] at the directions (θ_d, φ_d). B has (n_max + 1)² rows.
+Eigen::MatrixXcd harmonic_sum_at(const Eigen::MatrixXcd& B, int n_max, const std::vector<double>& theta,
+                                 const std::vector<double>& phi);
+// The same on the tensor grid θ_t × φ_f, [B.cols(), nθ nφ] with columns θ-major (t nφ + f), by
+// separation of variables: O(n_max) per direction instead of O(n_max²).
+Eigen::MatrixXcd harmonic_sum_on_grid(const Eigen::MatrixXcd& B, int n_max, const std::vector<double>& theta,
+                                      const std::vector<double>& phi);
+
 // Orthonormal complex spherical harmonic in the physics convention WITH the Condon–Shortley phase
 // (as Jackson, Wikipedia, scipy's sph_harm): Y_n^m = (-1)^m N_nm P_n^m(cos θ) e^{imφ} for m >= 0,
 // Y_n^{-m} = (-1)^m conj(Y_n^m).

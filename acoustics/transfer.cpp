@@ -181,15 +181,6 @@ void gauss_legendre(int n, std::vector<double>* x, std::vector<double>* w) {
   }
 }
 
-// Real orthonormal harmonics Y_nm(θ, φ) for n ≤ n_max, in the order n = 0.., m = −n..n.
-std::vector<double> real_harmonics_row(int n_max, double theta, double phi) {
-  std::vector<double> y;
-  y.reserve(size_t((n_max + 1) * (n_max + 1)));
-  for (int n = 0; n <= n_max; ++n)
-    for (int m = -n; m <= n; ++m) y.push_back(real_spherical_harmonic(n, m, theta, phi));
-  return y;
-}
-
 // Gauss–Legendre in cos θ (nq nodes) times the trapezoid rule in φ (2 n_max + 2 nodes): exact for
 // products of harmonics of degree ≤ n_max when nq ≥ n_max + 1.
 struct SphereQuadrature {
@@ -206,14 +197,14 @@ struct SphereQuadrature {
         d.emplace_back(std::sin(theta(i)) * std::cos(phi(j)), std::sin(theta(i)) * std::sin(phi(j)), std::cos(theta(i)));
     return d;
   }
-  // c_nm = ∮ f Y_nm dΩ from f at directions(), (n, m) in real_harmonics_row's order.
+  // c_nm = ∮ f Y_nm dΩ from f at directions(), (n, m) in real_spherical_harmonics_upto's order.
   std::vector<cplx> project(const std::vector<cplx>& f) const {
     const int Q = (n_max + 1) * (n_max + 1);
     std::vector<cplx> c(size_t(Q), 0.0);
     for (int i = 0; i < nq; ++i)
       for (int j = 0; j < nphi; ++j) {
         const cplx weighted = w[size_t(i)] * (2 * M_PI / nphi) * f[size_t(i * nphi + j)];
-        const std::vector<double> y = real_harmonics_row(n_max, theta(i), phi(j));
+        const std::vector<double> y = real_spherical_harmonics_upto(n_max, theta(i), phi(j));
         for (int q = 0; q < Q; ++q) c[size_t(q)] += weighted * y[size_t(q)];
       }
     return c;
@@ -361,23 +352,31 @@ double OutgoingExpansion::radiated_power(double air_density, double sound_speed)
   return coefficients_.squaredNorm() / (2 * air_density * sound_speed * k_ * k_);
 }
 
-Eigen::MatrixXcd OutgoingExpansion::pressure(const std::vector<double>& radii,
-                                             const std::vector<Eigen::Vector3d>& directions) const {
-  const int Q = int(coefficients_.size());
-  // B(q, i) = c_q h_n(q)(k R_i); p = Y B with Y(d, q) = Y_q(direction d).
-  Eigen::MatrixXcd B(Q, Eigen::Index(radii.size()));
+// B(q, i) = c_q h_n(q)(k R_i): the expansion's coefficients at each radius, [Q, nR].
+Eigen::MatrixXcd OutgoingExpansion::radial_coefficients(const std::vector<double>& radii) const {
+  Eigen::MatrixXcd B(coefficients_.size(), Eigen::Index(radii.size()));
   for (size_t i = 0; i < radii.size(); ++i) {
     const std::vector<cplx> h = spherical_hankel1_upto(n_max_, k_ * radii[i]);
     for (int n = 0, q = 0; n <= n_max_; ++n)
       for (int m = -n; m <= n; ++m, ++q) B(q, Eigen::Index(i)) = coefficients_[q] * h[size_t(n)];
   }
-  Eigen::MatrixXd Y(Eigen::Index(directions.size()), Q);
-  for (size_t d = 0; d < directions.size(); ++d) {
-    const auto [theta, phi] = direction_angles(directions[d]);
-    const std::vector<double> y = real_harmonics_row(n_max_, theta, phi);
-    for (int q = 0; q < Q; ++q) Y(Eigen::Index(d), q) = y[size_t(q)];
+  return B;
+}
+
+Eigen::MatrixXcd OutgoingExpansion::pressure(const std::vector<double>& radii,
+                                             const std::vector<Eigen::Vector3d>& directions) const {
+  std::vector<double> theta, phi;
+  for (const Eigen::Vector3d& d : directions) {
+    const auto [t, f] = direction_angles(d);
+    theta.push_back(t);
+    phi.push_back(f);
   }
-  return (Y.cast<cplx>() * B).transpose();  // [nR, D]
+  return harmonic_sum_at(radial_coefficients(radii), n_max_, theta, phi);
+}
+
+Eigen::MatrixXcd OutgoingExpansion::pressure_on_grid(const std::vector<double>& radii, const std::vector<double>& theta,
+                                                     const std::vector<double>& phi) const {
+  return harmonic_sum_on_grid(radial_coefficients(radii), n_max_, theta, phi);
 }
 
 namespace {
@@ -395,25 +394,8 @@ FfatFit choose_terms_and_fit(double k, const std::vector<double>& radii, const E
                              double* loo_out = nullptr) {
   const int nr = int(radii.size());
   const int m_max = std::min(max_terms, nr - 2);
-  std::vector<double> loo(size_t(std::max(m_max, 1)), 0.0);
-  for (int m = 1; m <= m_max; ++m) {
-    for (int out = 0; out < nr; ++out) {
-      std::vector<double> r;
-      Eigen::MatrixXcd s(nr - 1, samples.cols());
-      for (int i = 0, row = 0; i < nr; ++i)
-        if (i != out) {
-          r.push_back(radii[size_t(i)]);
-          s.row(row++) = samples.row(i);
-        }
-      const FfatFit f = fit_ffat(k, r, s, m);
-      const double x = 1 / (k * radii[size_t(out)]);
-      Eigen::RowVectorXcd predicted = Eigen::RowVectorXcd::Zero(samples.cols());
-      for (int j = 0; j < m; ++j) predicted += f.psi.row(j) * std::pow(x, j);
-      predicted *= spherical_hankel1(0, k * radii[size_t(out)]);
-      const double scale = samples.row(out).norm();
-      loo[size_t(m - 1)] = std::max(loo[size_t(m - 1)], scale > 0 ? (predicted - samples.row(out)).norm() / scale : 0);
-    }
-  }
+  const std::vector<double> loo =
+      m_max >= 1 ? ffat_leave_one_out_misfits(k, radii, samples, m_max) : std::vector<double>{0.0};
   const double best = *std::min_element(loo.begin(), loo.end());
   int m = 1;
   while (m < m_max && loo[size_t(m - 1)] > std::max(1.2 * best, 0.1 * preset.fit_tolerance)) ++m;
@@ -650,11 +632,8 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
         radii = geometric_radii(r_inner, r_outer, std::max(needed, int(radii.size())));
       }
     }
-    auto shells_pressure = [&](const std::vector<Eigen::Vector3d>& directions) {
-      return multipole ? expansion->pressure(radii, directions)
-                       : sample_pressure(*solver, index, radiator.center, radii, directions);
-    };
-    const Eigen::MatrixXcd held_samples = shells_pressure(held_out);
+    const Eigen::MatrixXcd held_samples = multipole ? expansion->pressure(radii, held_out)
+                                                    : sample_pressure(*solver, index, radiator.center, radii, held_out);
 
     // Angular grid: start from the data's degree (≈ 4 nodes per angular wavelength in θ), double
     // until the held-out error is met.
@@ -664,8 +643,9 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     for (int refinement = 0;; ++refinement) {
       const double t_grid = wall_seconds();
       const int nphi = 2 * (ntheta - 1);
-      const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(ntheta, nphi);
-      const Eigen::MatrixXcd samples = shells_pressure(directions);
+      const Eigen::MatrixXcd samples =
+          multipole ? expansion->pressure_on_grid(radii, ffat_theta_grid(ntheta), ffat_phi_grid(nphi))
+                    : sample_pressure(*solver, index, radiator.center, radii, ffat_grid_directions(ntheta, nphi));
       const double t_sampled = wall_seconds();
       int terms = options.terms;
       const FfatFit fit =

@@ -121,6 +121,10 @@ class OutgoingExpansion {
                     double k, int n_max, double noise_floor);
   // p at center + R_i d, [nR, D].
   Eigen::MatrixXcd pressure(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) const;
+  // The same on the tensor grid θ_t × φ_f, columns θ-major (as ffat_grid_directions), by
+  // separation of variables.
+  Eigen::MatrixXcd pressure_on_grid(const std::vector<double>& radii, const std::vector<double>& theta,
+                                    const std::vector<double>& phi) const;
   // sqrt of the energy share of the two highest degrees at R_s: the truncation's size.
   double tail_fraction() const { return tail_; }
   // The highest degree n kept above the noise floor (−1: none): an M-term FFAT expansion holds
@@ -133,6 +137,8 @@ class OutgoingExpansion {
   double radiated_power(double air_density, double sound_speed) const;
 
  private:
+  Eigen::MatrixXcd radial_coefficients(const std::vector<double>& radii) const;
+
   Eigen::Vector3d center_;
   double radius_, k_;
   int n_max_;

@@ -279,6 +279,54 @@ TEST(FfatFit, HighDegreeOutgoingFieldIsHeldByDegreePlusOneTerms) {
   EXPECT_GT(few_worst, 0.1);
 }
 
+// Leave-one-radius-out misfits from the QR-reduced samples equal fitting without each radius and
+// predicting it over every direction, for M up to 16 (the most a map holds, where the fit's
+// condition number is ~1e13), on a field rich in high degrees that no M holds exactly.
+TEST(FfatFit, LeaveOneOutMisfitsFromReducedSamplesEqualTheFitsWithoutEachRadius) {
+  const double k = 90.0;  // the can's 5 kHz modes: a = 0.128, radii 1.25a..10a
+  const int N = 30, D = 300, nr = 18, max_terms = 16;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  std::vector<double> radii;
+  for (int i = 0; i < nr; ++i) radii.push_back(0.16 * std::pow(8.0, double(i) / (nr - 1)));
+  const std::vector<cd> h_in = spherical_hankel1_upto(N, k * radii[0]);
+  Eigen::MatrixXcd p(nr, D);
+  for (int d = 0; d < D; ++d) {
+    std::vector<cd> c(N + 1);
+    for (int n = 0; n <= N; ++n) c[size_t(n)] = std::pow(10.0, -n / 6.0) * cd(normal(rng), normal(rng)) / std::abs(h_in[size_t(n)]);
+    for (int i = 0; i < nr; ++i) {
+      const std::vector<cd> h = spherical_hankel1_upto(N, k * radii[size_t(i)]);
+      p(i, d) = 0;
+      for (int n = 0; n <= N; ++n) p(i, d) += c[size_t(n)] * h[size_t(n)];
+    }
+  }
+  const std::vector<double> misfit = ffat_leave_one_out_misfits(k, radii, p, max_terms);
+  ASSERT_EQ(misfit.size(), size_t(max_terms));
+  for (int M = 1; M <= max_terms; ++M) {
+    double want = 0;
+    for (int out = 0; out < nr; ++out) {
+      std::vector<double> r;
+      Eigen::MatrixXcd rest(nr - 1, D);
+      for (int i = 0, row = 0; i < nr; ++i)
+        if (i != out) {
+          r.push_back(radii[size_t(i)]);
+          rest.row(row++) = p.row(i);
+        }
+      const FfatFit fit = fit_ffat(k, r, rest, M);
+      Eigen::RowVectorXcd predicted = Eigen::RowVectorXcd::Zero(D);
+      for (int j = 0; j < M; ++j) predicted += fit.psi.row(j) * std::pow(1 / (k * radii[size_t(out)]), j);
+      predicted *= spherical_hankel1(0, k * radii[size_t(out)]);
+      want = std::max(want, (predicted - p.row(out)).norm() / p.row(out).norm());
+    }
+    std::printf("M = %2d: misfit %.4e (refitting %.4e)\n", M, misfit[size_t(M - 1)], want);
+    EXPECT_NEAR(misfit[size_t(M - 1)], want, 1e-3 * want) << "M = " << M;
+    if (M > 1) {
+      EXPECT_LT(misfit[size_t(M - 1)], misfit[size_t(M - 2)]) << "more terms hold this field better";
+    }
+  }
+  EXPECT_THROW(ffat_leave_one_out_misfits(k, radii, p, nr - 1), std::invalid_argument);
+}
+
 TEST(FfatFit, ConditionNumbersMatchTheReferenceTable) {
   // formulas.md §2.4: radius sets in units of a, then the condition for M = 1..5 (0: not listed).
   struct Row {

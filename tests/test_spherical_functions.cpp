@@ -122,6 +122,26 @@ TEST(SphericalHarmonics, RecurrenceMatchesStdAssocLegendre) {
       }
 }
 
+// The one-pass tables must be the per-harmonic function, bit for bit, up to the degrees the
+// outgoing expansion uses (48), at the poles too.
+TEST(SphericalHarmonics, OnePassTablesEqualThePerHarmonicFunctionExactly) {
+  const int n_max = 48;
+  for (double theta : {0.0, 1e-9, 0.3, 1.2, kPi / 2, 2.9, kPi})
+    for (double phi : {0.0, 0.7, 3.1, 5.9}) {
+      const std::vector<double> y = real_spherical_harmonics_upto(n_max, theta, phi);
+      const std::vector<double> p = normalized_legendre_table(n_max, std::cos(theta));
+      ASSERT_EQ(y.size(), size_t((n_max + 1) * (n_max + 1)));
+      for (int n = 0, q = 0; n <= n_max; ++n)
+        for (int m = -n; m <= n; ++m, ++q) {
+          EXPECT_EQ(y[size_t(q)], real_spherical_harmonic(n, m, theta, phi)) << n << " " << m << " " << theta << " " << phi;
+          if (m == 0) {
+            EXPECT_EQ(p[size_t(n * (n + 1) / 2)], y[size_t(q)]) << n << " " << theta;
+          }
+        }
+    }
+  EXPECT_THROW(normalized_legendre_table(-1, 0.5), std::invalid_argument);
+}
+
 TEST(SphericalHarmonics, OrthonormalByQuadrature) {
   // Gauss–Legendre in cos θ (12 nodes: exact to degree 23) times the trapezoid rule in φ (20
   // nodes: exact for |m ± m'| < 20); products of harmonics with n <= 4 are integrated exactly.

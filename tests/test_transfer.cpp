@@ -13,6 +13,7 @@
 
 #include "acoustics/ffat_map.h"
 #include "acoustics/open_shell_surrogate.h"
+#include "acoustics/spherical_functions.h"
 #include "acoustics/transfer.h"
 #include "common/error.h"
 #include "common/h5.h"
@@ -47,7 +48,77 @@ void expect_map_error_below(const SphereTransferResult& r, double tol) {
   EXPECT_LE(r.error_far, tol);
 }
 
+// A "solver" whose solution is a known sum of outgoing waves, p = Σ c_nm h_n(kr) Y_nm, so that
+// OutgoingExpansion can be checked without a FEM solve.
+class KnownOutgoingField : public HelmholtzPmlSolver {
+ public:
+  // Every degree of about the same size on the sphere of radius r_equal.
+  KnownOutgoingField(double k, int n_max, double r_equal) : k_(k), n_max_(n_max) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> normal;
+    const std::vector<std::complex<double>> h = spherical_hankel1_upto(n_max, k * r_equal);
+    for (int n = 0; n <= n_max; ++n)
+      for (int m = -n; m <= n; ++m) c_.push_back(std::complex<double>(normal(rng), normal(rng)) / std::abs(h[size_t(n)]));
+  }
+  std::complex<double> exact(const Eigen::Vector3d& x) const {
+    const auto [theta, phi] = direction_angles(x);
+    const std::vector<std::complex<double>> h = spherical_hankel1_upto(n_max_, k_ * x.norm());
+    std::complex<double> p = 0;
+    for (int n = 0, q = 0; n <= n_max_; ++n)
+      for (int m = -n; m <= n; ++m, ++q) p += c_[size_t(q)] * h[size_t(n)] * real_spherical_harmonic(n, m, theta, phi);
+    return p;
+  }
+  std::vector<std::complex<double>> pressure(int, const std::vector<Eigen::Vector3d>& points) const override {
+    std::vector<std::complex<double>> p;
+    for (const auto& x : points) p.push_back(exact(x));
+    return p;
+  }
+  long long unknowns() const override { return 0; }
+  double estimate_factor_bytes() override { return 0; }
+  void factorize(double, double) override {}
+  void solve(const std::vector<NeumannData>&) override {}
+  bool solve_near(double, const std::vector<NeumannData>&, double, int) override { return true; }
+  double radiated_power(int, double, double) const override { return 0; }
+  void write_vtu(int, const std::string&) const override {}
+  const HelmholtzStats& stats() const override { return stats_; }
+
+ private:
+  double k_;
+  int n_max_;
+  std::vector<std::complex<double>> c_;
+  HelmholtzStats stats_;
+};
+
 }  // namespace
+
+// The expansion recovers a field of degree 20 from its samples on R_s, and evaluates it the same
+// at scattered directions and, separably, on a tensor grid (as the maps sample it).
+TEST(OutgoingExpansionOfAKnownField, ScatteredAndTensorGridEvaluationsAgreeWithTheField) {
+  const double k = 4.0;
+  const KnownOutgoingField field(k, 20, 1.2);
+  const OutgoingExpansion expansion(field, 0, Eigen::Vector3d::Zero(), 1.2, k, 24, 1e-12);
+  EXPECT_EQ(expansion.highest_degree(), 20);
+  const std::vector<double> radii{1.3, 2.0, 5.0};
+  const std::vector<double> theta = ffat_theta_grid(13), phi = ffat_phi_grid(24);
+  const std::vector<Eigen::Vector3d> directions = ffat_grid_directions(13, 24);
+  const Eigen::MatrixXcd grid = expansion.pressure_on_grid(radii, theta, phi);
+  const Eigen::MatrixXcd scattered = expansion.pressure(radii, directions);
+  ASSERT_EQ(grid.rows(), 3);
+  ASSERT_EQ(grid.cols(), Eigen::Index(directions.size()));
+  for (size_t i = 0; i < radii.size(); ++i) {
+    double scale = 0, to_field = 0, between = 0;
+    for (size_t d = 0; d < directions.size(); ++d) {
+      const std::complex<double> want = field.exact(radii[i] * directions[d]);
+      scale = std::max(scale, std::abs(want));
+      to_field = std::max(to_field, std::abs(grid(Eigen::Index(i), Eigen::Index(d)) - want));
+      between = std::max(between, std::abs(grid(Eigen::Index(i), Eigen::Index(d)) - scattered(Eigen::Index(i), Eigen::Index(d))));
+    }
+    std::printf("R = %.1f: %.1e from the field, %.1e between the two evaluations (relative)\n", radii[i],
+                to_field / scale, between / scale);
+    EXPECT_LT(to_field, 1e-10 * scale) << "R = " << radii[i];
+    EXPECT_LT(between, 1e-12 * scale) << "R = " << radii[i];
+  }
+}
 
 // Standard preset, shells path: <= 1 % for ka <= 5 at every radius and in the far field, and the
 // radiation damping within 1 % of the exact radiated power (formulas.md §1.2).
