@@ -602,7 +602,10 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     int max_terms = options.terms > 0 ? options.terms : P.max_terms;
     std::vector<double> radii = preset_radii;
     if (multipole) {
-      bool extend = options.terms > 0 && options.terms + 1 > int(radii.size());
+      // A forced M holds degrees < M exactly and none above: the map starts where the expanded
+      // field's degrees ≥ M are below the fit tolerance, as a chosen M's does past its terms.
+      bool extend = options.terms > 0 && (options.terms + 1 > int(radii.size()) ||
+                                          expansion->share_from_degree(options.terms, P.sample_inner * a) > P.fit_tolerance);
       if (options.terms == 0) {
         int preset_terms = 0;
         double loo = 0;
@@ -618,15 +621,13 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       }
       if (extend) {
         double r_inner = P.sample_inner * a;
-        if (options.terms == 0) {
-          while (expansion->share_from_degree(max_terms, r_inner) > P.fit_tolerance && r_inner < 0.5 * r_outer)
-            r_inner *= 1.05;
-          if (r_inner > P.sample_inner * a)
-            spdlog::info("mode at {:.1f} Hz: its near field holds degrees up to {} at {:.3g} m; its map starts at "
-                         "{:.3g} m ({:.2f} a), where {} terms hold it to {:.0e}",
-                         omega / (2 * M_PI), expansion->highest_degree(), P.sample_inner * a, r_inner, r_inner / a,
-                         max_terms, P.fit_tolerance);
-        }
+        while (expansion->share_from_degree(max_terms, r_inner) > P.fit_tolerance && r_inner < 0.5 * r_outer)
+          r_inner *= 1.05;
+        if (r_inner > P.sample_inner * a)
+          spdlog::info("mode at {:.1f} Hz: its near field holds degrees up to {} at {:.3g} m; its map starts at "
+                       "{:.3g} m ({:.2f} a), where {} terms hold it to {:.0e}",
+                       omega / (2 * M_PI), expansion->highest_degree(), P.sample_inner * a, r_inner, r_inner / a,
+                       max_terms, P.fit_tolerance);
         // A forced M needs M + 1 radii; a chosen one M + 2 (leave-one-out keeps M + 1).
         const int needed = options.terms > 0 ? max_terms + 1 : max_terms + 2;
         radii = geometric_radii(r_inner, r_outer, std::max(needed, int(radii.size())));
@@ -777,8 +778,9 @@ namespace {
 // arguments, so that a sidecar of older code is recomputed rather than reused. 2: the fit
 // weighted per radius; 3: up to highest_degree + 1 terms (multipole sampling) where the
 // preset's terms fail; 4: the generic PML capped in wavelengths at high ka; 5: frequency bands
-// (one mesh, one factorization, GMRES near it).
-constexpr int kTransferAlgorithmRevision = 5;
+// (one mesh, one factorization, GMRES near it); 6: a forced M's map starts where the degrees ≥ M
+// are below the fit tolerance.
+constexpr int kTransferAlgorithmRevision = 6;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.

@@ -171,9 +171,11 @@ TEST(TransferShells, OrderTwoExtraTerm) {
 }
 
 // n = 3 at ka = π with M = n + 2 = 5, reference preset: the fifth term comes out at round-off
-// (measured 4.6e-14). With the standard preset it is 5.7e-2: its expansion keeps FEM-error waves
-// of degree ≥ 4 above its floor (1e-3 of the field at R_s, against the reference's 1e-4), and
-// the fifth term fits them; so this checks the fit on data that holds n + 1 terms (27 s).
+// (measured 4.6e-14). With the standard preset it is 1.4e-2 (5.7e-2 while a forced M's map
+// started at 1.25a): its expansion keeps FEM-error waves of degree ≥ 5 above its floor (1e-3 of
+// the field at R_s, against the reference's 1e-4), and their series in 1/kR have large x⁴
+// coefficients, which the fifth term holds; so this checks the fit on data that holds n + 1
+// terms (27 s).
 TEST(TransferShells, OrderThreeExtraTerm) {
   const auto r = run(3, 2, M_PI, "reference", 5);
   std::printf("n = 3, ka = pi, M = 5: extra term %.2e, far-field error %.2e\n", r.extra_term, r.error_far);
