@@ -999,10 +999,11 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       int group_size = 0;
       for (size_t j = 0; j < modes.size(); ++j) group_size += band.omegas[j] == band.omegas[slot] && solve[j];
       if (group_size > 1) how += ", one solve for " + std::to_string(group_size) + " modes";
+      // "factors": the bytes of the factorization its solve used (a GMRES mode's is its band's).
       spdlog::info("mode {} ({:.1f} Hz, {} path{}): {} unknowns, {:.1f} s, M = {}, grid {}x{}, fit residual {:.1e}, "
-                   "d_rad {:.3e} 1/s",
+                   "d_rad {:.3e} 1/s, factors {:.2f} GB",
                    i, t.map.frequency_hz, to_string(t.path), how, t.stats.unknowns, t.seconds, t.map.terms(),
-                   t.map.theta.size(), t.map.phi.size(), t.map.fit_residual, damping);
+                   t.map.theta.size(), t.map.phi.size(), t.map.fit_residual, damping, t.stats.factor_bytes / 1e9);
       write_atomically(sidecar_mode_path(sidecar, i), [&](const std::string& tmp) {
         h5::File f = h5::File::create(tmp);
         f.set_attr("/", "options_key", key);
