@@ -19,13 +19,16 @@ const std::complex<double> kI(0.0, 1.0);
 //   P̄_{m+1}^m = sqrt(2m+3) x P̄_m^m,
 //   P̄_n^m = a_nm (x P̄_{n-1}^m - b_nm P̄_{n-2}^m),
 //   a_nm = sqrt((4n²-1)/(n²-m²)),  b_nm = sqrt(((n-1)²-m²)/(4(n-1)²-1)).
-double normalized_legendre(int n, int m, double x) {
-  const double s = std::sqrt(std::max(0.0, (1.0 - x) * (1.0 + x)));
-  double pmm = 1.0 / std::sqrt(4.0 * kPi);
-  for (int l = 1; l <= m; ++l) pmm *= std::sqrt((2.0 * l + 1.0) / (2.0 * l)) * s;
-  if (n == m) return pmm;
-  double p_prev = pmm;                                   // P̄_{l-2}^m
-  double p = std::sqrt(2.0 * m + 3.0) * x * pmm;         // P̄_{l-1}^m, l-1 = m+1
+
+// P̄_l^m(x) for l = m..n from P̄_m^m = pmm, upward in the degree by the last two recurrences
+// above; store(l, P̄_l^m) receives each.
+template <class Store>
+void legendre_upward(int n, int m, double x, double pmm, Store&& store) {
+  store(m, pmm);
+  if (n == m) return;
+  double p_prev = pmm;                            // P̄_{l-2}^m
+  double p = std::sqrt(2.0 * m + 3.0) * x * pmm;  // P̄_{l-1}^m, l-1 = m+1
+  store(m + 1, p);
   for (int l = m + 2; l <= n; ++l) {
     const double ll = double(l), mm = double(m);
     const double a = std::sqrt((4.0 * ll * ll - 1.0) / (ll * ll - mm * mm));
@@ -33,8 +36,18 @@ double normalized_legendre(int n, int m, double x) {
     const double next = a * (x * p - b * p_prev);
     p_prev = p;
     p = next;
+    store(l, p);
   }
-  return p;
+}
+
+// P̄_n^m(x) alone (normalized_legendre_table gives all of them at once).
+double normalized_legendre(int n, int m, double x) {
+  const double s = std::sqrt(std::max(0.0, (1.0 - x) * (1.0 + x)));
+  double pmm = 1.0 / std::sqrt(4.0 * kPi);
+  for (int l = 1; l <= m; ++l) pmm *= std::sqrt((2.0 * l + 1.0) / (2.0 * l)) * s;
+  double value = pmm;
+  legendre_upward(n, m, x, pmm, [&](int, double p) { value = p; });
+  return value;
 }
 
 void check_degree_order(const char* who, int n, int m) {
@@ -77,21 +90,12 @@ double real_spherical_harmonic(int n, int m, double theta, double phi) {
 std::vector<double> normalized_legendre_table(int n_max, double x) {
   if (n_max < 0) throw std::invalid_argument("normalized_legendre_table: need n_max >= 0");
   std::vector<double> table(size_t((n_max + 1) * (n_max + 2) / 2));
-  auto at = [&](int n, int m) -> double& { return table[size_t(n * (n + 1) / 2 + m)]; };
-  // The arithmetic of normalized_legendre, operation for operation, so that the two agree exactly.
+  // pmm as normalized_legendre builds it, then the same column recurrence: the two agree exactly.
   const double s = std::sqrt(std::max(0.0, (1.0 - x) * (1.0 + x)));
   double pmm = 1.0 / std::sqrt(4.0 * kPi);
   for (int m = 0; m <= n_max; ++m) {
     if (m > 0) pmm *= std::sqrt((2.0 * m + 1.0) / (2.0 * m)) * s;
-    at(m, m) = pmm;
-    if (m == n_max) break;
-    at(m + 1, m) = std::sqrt(2.0 * m + 3.0) * x * pmm;
-    for (int l = m + 2; l <= n_max; ++l) {
-      const double ll = double(l), mm = double(m);
-      const double a = std::sqrt((4.0 * ll * ll - 1.0) / (ll * ll - mm * mm));
-      const double b = std::sqrt(((ll - 1.0) * (ll - 1.0) - mm * mm) / (4.0 * (ll - 1.0) * (ll - 1.0) - 1.0));
-      at(l, m) = a * (x * at(l - 1, m) - b * at(l - 2, m));
-    }
+    legendre_upward(n_max, m, x, pmm, [&](int l, double p) { table[size_t(l * (l + 1) / 2 + m)] = p; });
   }
   return table;
 }

@@ -644,8 +644,9 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     for (int refinement = 0;; ++refinement) {
       const double t_grid = wall_seconds();
       const int nphi = 2 * (ntheta - 1);
+      const std::vector<double> theta = ffat_theta_grid(ntheta), phi = ffat_phi_grid(nphi);
       const Eigen::MatrixXcd samples =
-          multipole ? expansion->pressure_on_grid(radii, ffat_theta_grid(ntheta), ffat_phi_grid(nphi))
+          multipole ? expansion->pressure_on_grid(radii, theta, phi)
                     : sample_pressure(*solver, index, radiator.center, radii, ffat_grid_directions(ntheta, nphi));
       const double t_sampled = wall_seconds();
       int terms = options.terms;
@@ -653,8 +654,8 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
           terms > 0 ? fit_ffat(k, radii, samples, terms) : choose_terms_and_fit(k, radii, samples, P, max_terms, &terms);
       map.frequency_hz = omega / (2 * M_PI);
       map.wavenumber = k;
-      map.theta = ffat_theta_grid(ntheta);
-      map.phi = ffat_phi_grid(nphi);
+      map.theta = theta;
+      map.phi = phi;
       map.radii = radii;
       map.psi.assign(size_t(terms), Eigen::MatrixXcd(ntheta, nphi));
       for (int j = 0; j < terms; ++j)
@@ -668,8 +669,8 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       const FfatFit direct = fit_ffat(k, radii, held_samples, terms);
       double err = 0, scale = 0;
       for (size_t d = 0; d < held_out.size(); ++d) {
-        const auto [theta, phi] = direction_angles(held_out[d]);
-        err = std::max(err, std::abs(map.psi_at(1, theta, phi) - direct.psi(0, Eigen::Index(d))));
+        const auto [theta_d, phi_d] = direction_angles(held_out[d]);
+        err = std::max(err, std::abs(map.psi_at(1, theta_d, phi_d) - direct.psi(0, Eigen::Index(d))));
         scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
       }
       out.angular_error = scale > 0 ? err / scale : 0;
