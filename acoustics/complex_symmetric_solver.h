@@ -39,7 +39,11 @@ class ZmumpsSymmetricSolver {
   std::unique_ptr<State> state_;
 };
 
-// Available physical memory (MemAvailable of /proc/meminfo), bytes; 0 when unknown.
+// Available physical memory (MemAvailable of /proc/meminfo), bytes; 0 when unknown. First hands
+// this process's freed heap back to the system (glibc's malloc_trim): glibc keeps the freed
+// pages of earlier bands' meshes and factorizations mapped, /proc/meminfo counts them as used,
+// and a transfer refused the can's 4.09 kHz band (9.2 GB needed, "9.8 GB available") while
+// 14.2 GB of its own resident memory was such free heap.
 double available_memory_bytes();
 
 }  // namespace shellsound::acoustics

@@ -1,4 +1,5 @@
 #include <mpi.h>
+#include <malloc.h>
 #include <zmumps_c.h>
 
 #include <cstring>
@@ -120,6 +121,7 @@ void ZmumpsSymmetricSolver::solve(std::vector<std::complex<double>>& rhs, int nr
 }
 
 double available_memory_bytes() {
+  ::malloc_trim(0);
   std::ifstream in("/proc/meminfo");
   std::string key;
   double kb = 0;

@@ -21,6 +21,13 @@ void require_writable_output(const std::string& path) {
                      "choose an -o path in a directory you can write to");
   if (fs::is_directory(path))
     throw InputError("output " + path + " is a directory", "give a file name, e.g. " + path + "/out.h5");
+  // The rename would replace a device or pipe (as root, `-o /dev/null` would put a regular file
+  // in its place), so only regular files are overwritten.
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && fs::exists(st) && !fs::is_regular_file(st))
+    throw InputError("output " + path + " exists and is not a regular file (a device, pipe or socket)",
+                     "artifacts are written to a temporary file and renamed over the target: give a file path");
 }
 
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {

@@ -77,6 +77,7 @@ void write_modal_model(const ModalModel& m, const std::string& path) {
     if (!shell) f.set_attr("/", "fe_degree", (long long)m.fe_degree);
     if (shell && !m.bending_model.empty()) f.set_attr("/", "bending_model", m.bending_model);
     if (shell && !m.mass_model.empty()) f.set_attr("/", "mass_model", m.mass_model);
+    if (shell && !m.membrane_model.empty()) f.set_attr("/", "membrane_model", m.membrane_model);
 
     f.write("/mesh/vertices", h5::RowMatrixXd(m.mesh.vertices));
     f.write("/mesh/triangles", h5::RowMatrixXl(m.mesh.triangles.cast<long long>()));
@@ -282,6 +283,11 @@ ModalModel read_modal_model(const std::string& path) {
   }
   if (shell && in.has_attr("/", "bending_model")) m.bending_model = in.attr_string("/", "bending_model");
   if (shell && in.has_attr("/", "mass_model")) m.mass_model = in.attr_string("/", "mass_model");
+  if (shell && in.has_attr("/", "membrane_model")) {
+    m.membrane_model = in.attr_string("/", "membrane_model");
+    if (m.membrane_model != "cst" && m.membrane_model != "smoothed")
+      in.error("attribute 'membrane_model' on /", "is '" + m.membrane_model + "', expected 'cst' or 'smoothed'");
+  }
 
   // ---- mesh ----
   const auto vshape = in.dataset_shape("/mesh/vertices", H5T_FLOAT);

@@ -19,6 +19,7 @@ struct ModalModel {
   int fe_degree = 0;                 // solids only
   std::string bending_model;         // shells: "midedge" (default) or "hinge"
   std::string mass_model;            // shells: "lumped" (default), "consistent" or "averaged"
+  std::string membrane_model;        // shells: "" or "cst" (the default), "smoothed"
   Eigen::VectorXd eigenvalues;       // lambda_i = omega_i^2, [r]
   Eigen::VectorXd residuals;         // backward error per mode, [r]
   // shapes[i] is mode i's displacement, [N,3] row-major, mass-normalized (phi^T M phi = 1).

@@ -20,6 +20,14 @@ BendingModel parse_bending_model(const std::string& s) {
 }
 std::string to_string(BendingModel b) { return b == BendingModel::midedge ? "midedge" : "hinge"; }
 
+MembraneModel parse_membrane_model(const std::string& s) {
+  if (s.empty() || s == "cst") return MembraneModel::cst;
+  if (s == "smoothed") return MembraneModel::smoothed;
+  throw InputError("unknown membrane model '" + s + "'",
+                   "use 'cst' (constant-strain triangles, the default) or 'smoothed' (edge-smoothed strain)");
+}
+std::string to_string(MembraneModel m) { return m == MembraneModel::cst ? "cst" : "smoothed"; }
+
 MassModel parse_mass_model(const std::string& s) {
   if (s == "lumped") return MassModel::lumped;
   if (s == "consistent") return MassModel::consistent;
@@ -47,10 +55,14 @@ void second_form_edge_values(const Vec3<S> x[3], const Vec3<S> d[3], S s[3]) {
 
 }  // namespace
 
-ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending)
+ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending,
+                         MembraneModel membrane)
     : rest_(rest_mesh), topology_(build_edge_topology(rest_mesh)), material_(material), bending_(bending),
-      num_vertices_(rest_mesh.num_vertices()) {
+      membrane_(membrane), num_vertices_(rest_mesh.num_vertices()) {
   validate_material(material, true);
+  if (membrane_ == MembraneModel::smoothed && bending_ != BendingModel::midedge)
+    throw InputError("the smoothed membrane needs the mid-edge bending model",
+                     "use --bending midedge (the default) with --membrane smoothed");
   const double E = material.youngs_modulus, h = material.thickness;
   nu_ = material.poisson_ratio;
   k_membrane_ = E * h / (2 * (1 - nu_ * nu_));
@@ -79,6 +91,8 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
         const int other = edge.tri[0] == t ? 1 : 0;
         r.flap[k] = rest_.triangles(edge.tri[other], edge.local[other]);
       }
+      r.flap_area[k] = 0;
+      if (r.flap[k] >= 0) set_flap_unfolding(r, k, x, row3(rest_.vertices, r.flap[k]));
     }
   }
   // Rest curvature edge values, with φ = 0.
@@ -140,6 +154,32 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
   }
 }
 
+void ShellEnergy::set_flap_unfolding(RestTriangle& r, int k, const Vec3<double> x[3], const Vec3<double>& q) {
+  // Edge k in the plane: x_{k+1} at the origin, x_{k+2} at (L, 0), x_k at (a, b) with b > 0 and
+  // the flap unfolded to (c, -d). A tangent vector u = α ē + β ḡ_1 of F has
+  // E_F(u, u) = α² E(e,e) + 2αβ E(e,g_1) + β² E(g_1,g_1), and g_2 = g_1 - e gives
+  // 2 E(e, g_1) = E(g_1,g_1) + E(e,e) - E(g_2,g_2).
+  const V3 A = x[(k + 1) % 3], B = x[(k + 2) % 3], C = x[k];
+  const double L = norm(B - A);
+  const V3 t = (B - A) * (1.0 / L);
+  const double a = dot(C - A, t), b = norm((C - A) - t * a);
+  const double c = dot(q - A, t), d = norm((q - A) - t * c);
+  r.flap_area[k] = 0.5 * L * d;
+  r.s_flap[k][0] = dot(q - A, q - A);
+  r.s_flap[k][1] = dot(q - B, q - B);
+  double P[3][2];
+  P[k][0] = a, P[k][1] = b;
+  P[(k + 1) % 3][0] = 0, P[(k + 1) % 3][1] = 0;
+  P[(k + 2) % 3][0] = L, P[(k + 2) % 3][1] = 0;
+  for (int j = 0; j < 3; ++j) {
+    const double ux = P[(j + 2) % 3][0] - P[(j + 1) % 3][0], uy = P[(j + 2) % 3][1] - P[(j + 1) % 3][1];
+    const double beta = -uy / d, alpha = (ux - beta * c) / L;
+    r.flap_to_triangle[k][j][0] = alpha * alpha + alpha * beta;
+    r.flap_to_triangle[k][j][1] = beta * beta + alpha * beta;
+    r.flap_to_triangle[k][j][2] = -alpha * beta;
+  }
+}
+
 int ShellEnergy::num_dofs() const {
   return 3 * num_vertices_ + (bending_ == BendingModel::midedge ? num_edges() : 0);
 }
@@ -186,7 +226,28 @@ S ShellEnergy::triangle_membrane(int t, const std::vector<S>& local) const {
     const Vec3<S> e = x[(k + 2) % 3] - x[(k + 1) % 3];
     ds[k] = 0.5 * (dot(e, e) - r.s_membrane[k]);
   }
-  return (k_membrane_ * r.area) * edge_form_energy(ds, r.abar_inv, nu_);
+  if (membrane_ == MembraneModel::cst) return (k_membrane_ * r.area) * edge_form_energy(ds, r.abar_inv, nu_);
+  // Edge-smoothed: Ā_T/3 ψ(Ē_k) at each edge (header).
+  S w = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (r.flap[k] < 0) {
+      w = w + edge_form_energy(ds, r.abar_inv, nu_);
+      continue;
+    }
+    const int f = 9 + 3 * k;
+    const Vec3<S> q(rest_.vertices(r.flap[k], 0) + local[f], rest_.vertices(r.flap[k], 1) + local[f + 1],
+                    rest_.vertices(r.flap[k], 2) + local[f + 2]);
+    const Vec3<S> g1 = q - x[(k + 1) % 3], g2 = q - x[(k + 2) % 3];
+    const S flap_values[3] = {ds[k], 0.5 * (dot(g1, g1) - r.s_flap[k][0]), 0.5 * (dot(g2, g2) - r.s_flap[k][1])};
+    const double wt = r.area / (r.area + r.flap_area[k]), wf = 1.0 - wt;
+    S smoothed[3];
+    for (int j = 0; j < 3; ++j) {
+      const double* c = r.flap_to_triangle[k][j];
+      smoothed[j] = wt * ds[j] + wf * (c[0] * flap_values[0] + c[1] * flap_values[1] + c[2] * flap_values[2]);
+    }
+    w = w + edge_form_energy(smoothed, r.abar_inv, nu_);
+  }
+  return (k_membrane_ * r.area / 3.0) * w;
 }
 
 template <class S>

@@ -22,6 +22,18 @@
 // Optional ("hinge"): Grinspun et al. 2003 dihedral-angle energy (§5.2.1); 3x too stiff on plates
 // and cylinders, kept for comparison only.
 //
+// Membrane (optional, "smoothed"): the edge-based smoothed strain of ES-FEM (Liu, Nguyen-Thoi
+// and Lam 2009), carried over to the faceted surface: on each edge e the Green strain is the
+// area-weighted mean of its two triangles' strains, Ē_e = (Ā_T E_T + Ā_F E_F)/(Ā_T + Ā_F), the
+// neighbour's E_F read in T's tangent plane through the rest unfolding of F about e (an isometry,
+// so the mean vanishes at rest, under rigid motions, and is exact for uniform strain on any
+// mesh); the energy is Σ_e (Ā_T + Ā_F)/3 · ψ(Ē_e), split as Σ_T Σ_{k} Ā_T/3 · ψ(Ē_{e_k}). On a
+// boundary edge Ē = E_T. By Jensen's inequality it is never stiffer than the constant-strain
+// triangle. Measured (README, "The thin-shell model"): on the geodesic sphere at h/R = 1e-4 its
+// lower-branch errors are about 30× smaller than the CST's, but on irregular meshes the mean
+// lets mesh-scale radial wrinkles cost too little (two neighbours' opposite strains cancel) and
+// they enter the modes, so it is an option, not the default.
+//
 // Generalized coordinates q = [u (3N, vertex displacements, m); φ (E edge angles, rad)].
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -29,6 +41,7 @@
 #include <vector>
 
 #include "meshes/tri_mesh.h"
+#include "modal/dual.h"
 #include "modal/material.h"
 
 namespace shellsound {
@@ -36,6 +49,10 @@ namespace shellsound {
 enum class BendingModel { midedge, hinge };
 BendingModel parse_bending_model(const std::string& s);  // "midedge" | "hinge"
 std::string to_string(BendingModel b);
+
+enum class MembraneModel { cst, smoothed };
+MembraneModel parse_membrane_model(const std::string& s);  // "cst" | "smoothed" ("" reads as cst)
+std::string to_string(MembraneModel m);
 
 // Lumped: ρhĀ/3 to each vertex of a triangle. Consistent: the P1 mass ρhĀ/12 (1 + δ_ij).
 // Lumping lowers the frequencies of under-resolved, mesh-scale modes (on very thin spheres they
@@ -63,12 +80,15 @@ S edge_form_energy(const S ds[3], const Eigen::Matrix2d& abar_inv, double nu) {
 
 class ShellEnergy {
  public:
-  ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending = BendingModel::midedge);
+  // The smoothed membrane needs the mid-edge bending's element stencil (the flap vertices).
+  ShellEnergy(const TriMesh& rest_mesh, const Material& material, BendingModel bending = BendingModel::midedge,
+              MembraneModel membrane = MembraneModel::cst);
 
   int num_vertices() const { return num_vertices_; }
   int num_edges() const { return int(topology_.edges.size()); }
   int num_dofs() const;  // 3N (+ E for midedge)
   BendingModel bending_model() const { return bending_; }
+  MembraneModel membrane_model() const { return membrane_; }
   const EdgeTopology& topology() const { return topology_; }
 
   double energy(const Eigen::VectorXd& q) const;
@@ -102,11 +122,18 @@ class ShellEnergy {
     int edge[3];               // global edge opposite vertex k
     double edge_sign[3];       // +1 when local e_k = x_{k+2} - x_{k+1} runs from edge.v0 to edge.v1
     double rest_offset[3];     // ψ̄: this face's rest normal's angle from the shared director
+    // Smoothed membrane, per edge k with a flap F: Ā_F, the rest |ḡ|² of F's two other edges
+    // (ḡ_1 = q - x_{k+1}, ḡ_2 = q - x_{k+2}), and the matrix that takes F's edge values
+    // (E(e_k, e_k), E(g_1, g_1), E(g_2, g_2)) to E_F on T's three edges (rest unfolding).
+    double flap_area[3];
+    double s_flap[3][2];
+    double flap_to_triangle[3][3][3];
   };
   struct RestHinge {
     int v[4];  // a, b (the edge), c (in the first triangle), d (in the second)
     double theta, weight;  // rest angle; 3|ē|²/(Ā1+Ā2)
   };
+  static void set_flap_unfolding(RestTriangle& r, int k, const Vec3<double> x[3], const Vec3<double>& q);
   template <class S> S triangle_membrane(int t, const std::vector<S>& local) const;
   template <class S> S triangle_bending(int t, const std::vector<S>& local) const;
   template <class S> S hinge_bending(int h, const std::vector<S>& local) const;
@@ -119,6 +146,7 @@ class ShellEnergy {
   EdgeTopology topology_;
   Material material_;
   BendingModel bending_;
+  MembraneModel membrane_;
   int num_vertices_;
   double k_membrane_, k_bending_, nu_;
   std::vector<RestTriangle> triangles_;

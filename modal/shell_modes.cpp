@@ -7,13 +7,13 @@ namespace shellsound {
 ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bool closed,
                                const ShellModesOptions& options, ShellModesReport* report) {
   const double t0 = wall_seconds();
-  const ShellEnergy energy(mesh, material, options.bending);
+  const ShellEnergy energy(mesh, material, options.bending, options.membrane);
   const Eigen::SparseMatrix<double> K = energy.rest_stiffness();
   const Eigen::SparseMatrix<double> m = energy.mass_matrix(options.mass);
   const double assembly_seconds = wall_seconds() - t0;
-  spdlog::info("shell model: {} vertices, {} triangles, {} unknowns, {} bending; assembled in {:.2f} s",
-               mesh.num_vertices(), mesh.num_triangles(), energy.num_dofs(), to_string(options.bending),
-               assembly_seconds);
+  spdlog::info("shell model: {} vertices, {} triangles, {} unknowns, {} membrane, {} bending; assembled in {:.2f} s",
+               mesh.num_vertices(), mesh.num_triangles(), energy.num_dofs(), to_string(options.membrane),
+               to_string(options.bending), assembly_seconds);
 
   EigenSolveResult solved = solve_generalized_modes(K, m, energy.rigid_motions(), options.solve);
 
@@ -24,6 +24,8 @@ ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bo
   model.closed = closed;
   model.bending_model = to_string(options.bending);
   model.mass_model = to_string(options.mass);
+  // Written only when it is not the default, so that files stay what other programs write.
+  if (options.membrane != MembraneModel::cst) model.membrane_model = to_string(options.membrane);
   model.rigid_modes_removed = solved.rigid_modes_removed;
   model.eigenvalues = solved.eigenvalues;
   model.residuals = solved.residuals;

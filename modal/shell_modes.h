@@ -9,6 +9,7 @@ namespace shellsound {
 
 struct ShellModesOptions {
   BendingModel bending = BendingModel::midedge;
+  MembraneModel membrane = MembraneModel::cst;
   MassModel mass = MassModel::lumped;
   EigenSolveOptions solve;
 };

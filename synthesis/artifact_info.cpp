@@ -53,6 +53,7 @@ std::string describe_modes(const Provenance& p) {
   line(s, "kind", m.kind + (m.closed ? " (closed)" : " (open)") +
                       (m.kind == "shell" && !m.bending_model.empty() ? ", bending model " + m.bending_model : "") +
                       (m.kind == "shell" && !m.mass_model.empty() ? ", " + m.mass_model + " mass" : "") +
+                      (m.kind == "shell" && !m.membrane_model.empty() ? ", " + m.membrane_model + " membrane" : "") +
                       (m.kind == "solid" && m.fe_degree > 0 ? ", FE degree " + std::to_string(m.fe_degree) : ""));
   const Material& mat = m.material;
   std::string material = (mat.name.empty() ? "(unnamed)" : mat.name) + ": E = " + format("%.4g", mat.youngs_modulus) +

@@ -97,7 +97,7 @@ void add_mesh_command(CLI::App& app, MeshArgs& a) {
 
 // ---- shellsound modes ----
 struct ModesArgs {
-  std::string mesh, material = "steel", units, output, vtu_dir, bending = "midedge", mass = "lumped";
+  std::string mesh, material = "steel", units, output, vtu_dir, bending = "midedge", mass = "lumped", membrane = "cst";
   double thickness = 1e-3, fmax = 0;
   std::vector<double> band;
   int modes = 0;
@@ -147,6 +147,7 @@ ModalModel run_modes(const ModesArgs& a, const TriMesh& input_mesh, const std::s
   ShellModesOptions opt;
   opt.bending = parse_bending_model(a.bending);
   opt.mass = parse_mass_model(a.mass);
+  opt.membrane = parse_membrane_model(a.membrane);
   set_mode_selection(a, opt.solve);
   opt.solve.expected_rigid_modes = 6 * rep.components;
   ShellModesReport report;
@@ -177,6 +178,8 @@ void add_modes_options(CLI::App* cmd, ModesArgs& a) {
   cmd->add_option("--bending", a.bending, "midedge (convergent, default) | hinge (reference only)")
       ->capture_default_str();
   cmd->add_option("--mass", a.mass, "lumped (default) | consistent | averaged")->capture_default_str();
+  cmd->add_option("--membrane", a.membrane, "cst (constant-strain triangles, default) | smoothed (edge-smoothed strain)")
+      ->capture_default_str();
   cmd->add_option("--vtu", a.vtu_dir, "write mode shapes for ParaView into this directory");
   cmd->add_option("--vtu-modes", a.vtu_count, "how many modes --vtu writes")->capture_default_str();
   a.modes_option = modes;
@@ -422,7 +425,7 @@ struct ValidateArgs {
   double time_cap = 120;  // solids-cost
   double junction_refinement = 0.25;
   double thickness_over_radius = 0.01;
-  std::string mass = "lumped";
+  std::string mass = "lumped", membrane = "cst";
   int geodesic_frequency = 0;  // 0: the 5120-triangle icosphere (4 subdivisions)
   int gmsh_triangles = 10000;
   std::vector<std::string> presets, paths;  // spheres: subsets of the study
@@ -469,6 +472,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--h-over-r", v.thickness_over_radius, "shells: sphere thickness over radius")
       ->capture_default_str();
   cmd->add_option("--mass", v.mass, "shells: lumped | consistent | averaged")->capture_default_str();
+  cmd->add_option("--membrane", v.membrane, "shells: cst | smoothed")->capture_default_str();
   cmd->add_option("--geodesic-frequency", v.geodesic_frequency,
                   "shells: use a geodesic sphere of 20 k^2 triangles instead of the 4-subdivision icosphere");
   cmd->add_option("--gmsh-triangles", v.gmsh_triangles, "shells: target triangles of the gmsh sphere")
@@ -487,11 +491,13 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       size.triangles = v.gmsh_triangles;
       std::vector<std::pair<std::string, SphereCheck>> spheres;
       const MassModel mass = parse_mass_model(v.mass);
-      const std::string shell = "R 0.1 m, h " + std::to_string(steel.thickness * 1e3) + " mm, " + v.mass + " mass";
+      const MembraneModel membrane = parse_membrane_model(v.membrane);
+      const std::string shell = "R 0.1 m, h " + std::to_string(steel.thickness * 1e3) + " mm, " + v.mass + " mass, " +
+                                v.membrane + " membrane";
       const TriMesh ico = v.geodesic_frequency > 0 ? make_geodesic_sphere(R, v.geodesic_frequency) : make_icosphere(R, 4);
       spheres.emplace_back(v.geodesic_frequency > 0 ? "geodesic icosphere, " + shell : "icosphere, " + shell,
-                           check_free_sphere(ico, R, steel, mass));
-      spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel, mass));
+                           check_free_sphere(ico, R, steel, mass, membrane));
+      spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel, mass, membrane));
       md = shells_validation_markdown(spheres, {check_square_plate(6000), check_circular_plate(6000)});
     } else if (v.study == "convergence") {
       const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);

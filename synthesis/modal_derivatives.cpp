@@ -12,7 +12,8 @@
 namespace shellsound {
 ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const ReducedBasis& basis,
                                             const ModalDerivativeOptions& opt) {
-  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
+  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge,
+                           parse_membrane_model(model.membrane_model));
   const int n = energy.num_dofs();
   if (basis.U.rows() != n) throw std::invalid_argument("augment_with_modal_derivatives: basis of another model");
   const int p = std::min(opt.source_modes, basis.dimension());

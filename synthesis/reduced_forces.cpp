@@ -142,7 +142,8 @@ void require_midedge_shell(const ModalModel& model) {
 
 ShellRemainderKernel::ShellRemainderKernel(const ModalModel& model) {
   require_midedge_shell(model);
-  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
+  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge,
+                           parse_membrane_model(model.membrane_model));
   const TriMesh& mesh = model.mesh;
   const EdgeTopology& topo = energy.topology();
   num_dofs_ = energy.num_dofs();

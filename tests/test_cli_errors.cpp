@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 namespace {
@@ -108,6 +109,16 @@ TEST_F(CliErrors, UnwritableOutput) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("no")));
+}
+// A device or pipe given as -o is refused, not renamed over (as root, `-o /dev/null` would
+// otherwise leave a regular file where the device was).
+TEST_F(CliErrors, OutputThatIsNotARegularFile) {
+  const std::string fifo = path("pipe.modes.h5");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const RunResult r = run("modes " + path("good.obj") + " --modes 2 -o " + fifo);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_fifo(fifo));
 }
 TEST_F(CliErrors, MissingMeshFile) { expect_refused("nothing_here.obj", "", {"nothing_here.obj"}); }
 TEST_F(CliErrors, InfoOnCorruptFile) {

@@ -90,6 +90,7 @@ void expect_same(const ModalModel& a, const ModalModel& b) {
   EXPECT_EQ(a.rigid_modes_removed, b.rigid_modes_removed);
   EXPECT_EQ(a.fe_degree, b.fe_degree);
   EXPECT_EQ(a.bending_model, b.bending_model);
+  EXPECT_EQ(a.membrane_model, b.membrane_model);
   EXPECT_EQ(a.eigenvalues, b.eigenvalues);
   EXPECT_EQ(a.residuals, b.residuals);
   ASSERT_EQ(a.shapes.size(), b.shapes.size());
@@ -212,6 +213,19 @@ TEST_F(ModalModelFile, ShellRoundTripIsExact) {
   EXPECT_FALSE(f.exists("/mesh/tetrahedra"));
   const std::vector<double> freq = f.read_doubles("/modes/frequencies");
   EXPECT_NEAR(freq[1], 250.5, 1e-9);
+}
+
+// The membrane model is an optional attribute: absent (the constant-strain triangle), or named.
+TEST_F(ModalModelFile, MembraneModelAttributeRoundTripsAndUnknownOnesAreRefused) {
+  ModalModel m = small_shell();
+  write_modal_model(m, path("cst.modes.h5"));
+  EXPECT_FALSE(h5::File::open_read(path("cst.modes.h5")).has_attr("/", "membrane_model"));
+  m.membrane_model = "smoothed";
+  write_modal_model(m, path("smoothed.modes.h5"));
+  expect_same(m, read_modal_model(path("smoothed.modes.h5")));
+  m.membrane_model = "quadratic";
+  write_modal_model(m, path("unknown.modes.h5"));
+  expect_input_error([&] { read_modal_model(path("unknown.modes.h5")); }, {"membrane_model", "quadratic", "smoothed"});
 }
 
 TEST_F(ModalModelFile, SolidRoundTripIsExact) {

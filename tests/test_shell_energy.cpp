@@ -61,11 +61,15 @@ Eigen::VectorXd random_state(const ShellEnergy& W, double scale_u, double scale_
   return q;
 }
 
-class ShellEnergyDerivatives : public ::testing::TestWithParam<BendingModel> {};
+struct EnergyModels {
+  BendingModel bending;
+  MembraneModel membrane;
+};
+class ShellEnergyDerivatives : public ::testing::TestWithParam<EnergyModels> {};
 
 TEST_P(ShellEnergyDerivatives, GradientAndHessianMatchFiniteDifferences) {
   const TriMesh mesh = perturbed_grid(4, 0.05, 0.25, 0.08, 7);
-  const ShellEnergy W(mesh, steel_1mm(), GetParam());
+  const ShellEnergy W(mesh, steel_1mm(), GetParam().bending, GetParam().membrane);
   const Eigen::VectorXd q = random_state(W, 1e-3, 0.05, 3);  // deflections ~ h: nonlinear regime
   const Eigen::VectorXd g = W.gradient(q);
   const Eigen::MatrixXd H = Eigen::MatrixXd(W.hessian(q));
@@ -87,7 +91,7 @@ TEST_P(ShellEnergyDerivatives, GradientAndHessianMatchFiniteDifferences) {
 
 TEST_P(ShellEnergyDerivatives, FrameInvariant) {
   const TriMesh mesh = perturbed_grid(4, 0.05, 0.25, 0.08, 11);
-  const ShellEnergy W(mesh, steel_1mm(), GetParam());
+  const ShellEnergy W(mesh, steel_1mm(), GetParam().bending, GetParam().membrane);
   // A finite rotation (30 degrees about a skew axis) plus a translation costs no energy...
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
@@ -103,7 +107,13 @@ TEST_P(ShellEnergyDerivatives, FrameInvariant) {
   EXPECT_LT(KR.cwiseAbs().maxCoeff(), 1e-9 * Eigen::MatrixXd(K).cwiseAbs().maxCoeff());
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, ShellEnergyDerivatives, ::testing::Values(BendingModel::midedge, BendingModel::hinge));
+INSTANTIATE_TEST_SUITE_P(Models, ShellEnergyDerivatives,
+                         ::testing::Values(EnergyModels{BendingModel::midedge, MembraneModel::cst},
+                                           EnergyModels{BendingModel::hinge, MembraneModel::cst},
+                                           EnergyModels{BendingModel::midedge, MembraneModel::smoothed}),
+                         [](const auto& info) {
+                           return to_string(info.param.bending) + "_" + to_string(info.param.membrane);
+                         });
 
 // Linearized energy ½ qᵀ K q of w = ½ κ_xx x² + κ_xy x y + ½ κ_yy y² on a flat unstructured patch
 // against the Kirchhoff plate energy D/2 ∫ [(1-ν) tr(H²) + ν (tr H)²] dA. For the mid-edge model
@@ -165,18 +175,76 @@ TEST(ShellBending, HingeEnergyIsTooStiffOnCylindricalBending) {
   EXPECT_GT(quadratic_bending_ratio(BendingModel::hinge, 1.0, 0.0, 0.0), 1.5);
 }
 
-TEST(ShellMembrane, UniformStretchEnergyIsExact) {
+// StVK energy of a uniform Green strain E over area A: A · Eh/(2(1-ν²)) · [(1-ν) tr(E²) + ν (tr E)²].
+double uniform_strain_energy(const Material& mat, double area, const Eigen::Matrix2d& E) {
+  const double nu = mat.poisson_ratio;
+  return area * mat.thickness * mat.youngs_modulus / (2 * (1 - nu * nu)) *
+         ((1 - nu) * (E * E).trace() + nu * E.trace() * E.trace());
+}
+
+double total_area(const TriMesh& mesh) {
+  double a = 0;
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const Eigen::Vector3d x0 = mesh.vertices.row(mesh.triangles(t, 0)), x1 = mesh.vertices.row(mesh.triangles(t, 1)),
+                          x2 = mesh.vertices.row(mesh.triangles(t, 2));
+    a += 0.5 * (x1 - x0).cross(x2 - x0).norm();
+  }
+  return a;
+}
+
+class ShellMembrane : public ::testing::TestWithParam<MembraneModel> {};
+
+// The membrane patch test: a uniform in-plane deformation gradient F (stretch and shear) of an
+// irregular flat mesh gets the exact energy of E = ½(FᵀF - I), with either membrane (the smoothed
+// strain is a mean of equal strains there).
+TEST_P(ShellMembrane, UniformStrainEnergyIsExactOnAnIrregularMesh) {
   const TriMesh mesh = perturbed_grid(5, 0.1, 0.3, 0, 4);
   const Material mat = steel_1mm();
-  const ShellEnergy W(mesh, mat, BendingModel::midedge);
-  // u = ε x along x (Green strain E_xx = ε + ε²/2): W = A h E/(2(1-ν²)) E_xx².
-  const double eps = 1e-3;
+  const ShellEnergy W(mesh, mat, BendingModel::midedge, GetParam());
+  Eigen::Matrix2d G;
+  G << 1e-3, 4e-4, -7e-4, 2e-3;
+  const Eigen::Matrix2d F = Eigen::Matrix2d::Identity() + G;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
-  for (int v = 0; v < mesh.num_vertices(); ++v) q[3 * v] = eps * mesh.vertices(v, 0);
-  const double exx = eps + 0.5 * eps * eps;
-  const double exact = 0.01 * mat.thickness * mat.youngs_modulus / (2 * (1 - 0.09)) * exx * exx;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    q.segment<2>(3 * v) = G * Eigen::Vector2d(mesh.vertices(v, 0), mesh.vertices(v, 1));
+  const double exact = uniform_strain_energy(mat, 0.01, 0.5 * (F.transpose() * F - Eigen::Matrix2d::Identity()));
   EXPECT_NEAR(W.membrane_energy(q) / exact, 1.0, 1e-10);
   EXPECT_LT(std::abs(W.bending_energy(q)), 1e-12 * exact);
+}
+
+// On a curved irregular mesh, scaling by λ about any point strains every facet by
+// E = ½(λ² - 1) I: the smoothed membrane's unfolding of the neighbours keeps that exact.
+TEST_P(ShellMembrane, UniformScalingOfACurvedMeshIsExact) {
+  const TriMesh mesh = perturbed_grid(5, 0.05, 0.3, 0.06, 9);
+  const Material mat = steel_1mm();
+  const ShellEnergy W(mesh, mat, BendingModel::midedge, GetParam());
+  const double lambda = 1.002;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
+  for (int v = 0; v < mesh.num_vertices(); ++v) q.segment<3>(3 * v) = (lambda - 1) * mesh.vertices.row(v).transpose();
+  const double e = 0.5 * (lambda * lambda - 1);
+  const double exact = uniform_strain_energy(mat, total_area(mesh), e * Eigen::Matrix2d::Identity());
+  EXPECT_NEAR(W.membrane_energy(q) / exact, 1.0, 1e-10);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, ShellMembrane, ::testing::Values(MembraneModel::cst, MembraneModel::smoothed),
+                         [](const auto& info) { return to_string(info.param); });
+
+// Where the strain varies the smoothed membrane is softer than the constant-strain triangle: ψ is
+// convex in E, so by Jensen's inequality ψ(Ē_e) is at most the mean of its triangles' ψ, with
+// equality only for equal strains; the second bound catches a smoothing that loses the strain.
+TEST(ShellMembrane, SmoothedIsSofterThanTheConstantStrainTriangleUnderVaryingStrain) {
+  const TriMesh mesh = perturbed_grid(6, 0.1, 0.3, 0, 5);
+  const Material mat = steel_1mm();
+  const ShellEnergy cst(mesh, mat, BendingModel::midedge, MembraneModel::cst);
+  const ShellEnergy smoothed(mesh, mat, BendingModel::midedge, MembraneModel::smoothed);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(cst.num_dofs());
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const double x = mesh.vertices(v, 0), y = mesh.vertices(v, 1);
+    q[3 * v] = 1e-2 * x * y;  // u_x = c x y: E_xx = c y varies across the patch
+  }
+  const double w_cst = cst.membrane_energy(q), w_smoothed = smoothed.membrane_energy(q);
+  EXPECT_LT(w_smoothed, w_cst);
+  EXPECT_GT(w_smoothed, 0.5 * w_cst);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -11,6 +12,7 @@
 
 #include <unistd.h>  // environ
 
+#include "acoustics/complex_symmetric_solver.h"
 #include "acoustics/ffat_map.h"
 #include "acoustics/open_shell_surrogate.h"
 #include "acoustics/spherical_functions.h"
@@ -93,6 +95,31 @@ class KnownOutgoingField : public HelmholtzPmlSolver {
 
 // The expansion recovers a field of degree 20 from its samples on R_s, and evaluates it the same
 // at scattered directions and, separably, on a tensor grid (as the maps sample it).
+long resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * ::sysconf(_SC_PAGESIZE);
+}
+
+// The memory check before a factorization counts the heap this process has freed (an earlier
+// band's mesh and factors) as available: 256 MB freed in small blocks below a live one stay
+// resident until available_memory_bytes() hands them back.
+TEST(AvailableMemory, HandsThisProcesssFreedHeapBackFirst) {
+  std::vector<char*> blocks;
+  for (int i = 0; i < 4096; ++i) {
+    blocks.push_back(static_cast<char*>(std::malloc(64 << 10)));
+    std::memset(blocks.back(), 1, 64 << 10);
+  }
+  char* pin = static_cast<char*>(std::malloc(64));  // keeps the freed blocks below the heap's top
+  for (char* b : blocks) std::free(b);
+  const long before = resident_bytes();
+  EXPECT_GT(available_memory_bytes(), 0.0);
+  const long after = resident_bytes();
+  std::free(pin);
+  EXPECT_GT(before - after, 200L << 20) << "resident " << before / 1e6 << " MB -> " << after / 1e6 << " MB";
+}
+
 TEST(OutgoingExpansionOfAKnownField, ScatteredAndTensorGridEvaluationsAgreeWithTheField) {
   const double k = 4.0;
   const KnownOutgoingField field(k, 20, 1.2);

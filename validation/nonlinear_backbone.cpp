@@ -38,7 +38,8 @@ std::vector<BackbonePoint> backbone_study(const ModalModel& model, const Backbon
     basis = augment_with_modal_derivatives(model, basis, mdo);
   }
   const auto exact = make_exact_remainder(model, basis);
-  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);
+  const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge,
+                           parse_membrane_model(model.membrane_model));
   const Eigen::SparseMatrix<double> M = energy.mass_matrix(MassModel::lumped);
   const double w0 = std::sqrt(model.eigenvalues[0]), f0 = w0 / (2 * M_PI), h = model.material.thickness;
   const double max_phi = model.shapes[0].rowwise().norm().maxCoeff();

@@ -13,17 +13,19 @@ namespace shellsound {
 namespace {
 
 ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so,
-                 MassModel mass = MassModel::lumped) {
+                 MassModel mass = MassModel::lumped, MembraneModel membrane = MembraneModel::cst) {
   ShellModesOptions opt;
   opt.solve = so;
   opt.mass = mass;
+  opt.membrane = membrane;
   opt.solve.progress = false;
   return compute_shell_modes(mesh, mat, closed, opt);
 }
 
 // The model's own mass matrix on the vertex coordinates, rebuilt from its mesh and material.
 Eigen::SparseMatrix<double> vertex_mass(const ModalModel& model) {
-  const ShellEnergy energy(model.mesh, model.material, parse_bending_model(model.bending_model));
+  const ShellEnergy energy(model.mesh, model.material, parse_bending_model(model.bending_model),
+                           parse_membrane_model(model.membrane_model));
   const int nv = 3 * model.mesh.num_vertices();
   return energy.mass_matrix(parse_mass_model(model.mass_model)).topLeftCorner(nv, nv);
 }
@@ -61,14 +63,15 @@ PlateCheck check_plate(const std::string& name, const TriMesh& mesh, const Mater
 
 }  // namespace
 
-SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat, MassModel mass) {
+SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat, MassModel mass,
+                              MembraneModel membrane) {
   const double t0 = wall_seconds();
   SphereCheck out;
   out.triangles = mesh.num_triangles();
   // Lower branch n = 2..8: 77 modes, with room for interleaved torsional ones.
   EigenSolveOptions so;
   so.num_modes = 100;
-  const ModalModel model = solve(mesh, mat, true, so, mass);
+  const ModalModel model = solve(mesh, mat, true, so, mass, membrane);
   out.rigid_modes_removed = model.rigid_modes_removed;
   out.max_residual = model.residuals.maxCoeff();
   out.max_orthonormality_error = max_mass_orthonormality_error(model);
@@ -111,7 +114,7 @@ SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat
   // Narrow bands: thin shells have hundreds of high-order modes per percent up there.
   band.band_lo_hz = 0.99 * out.torsional_exact_hz;
   band.band_hi_hz = 1.01 * out.torsional_exact_hz;
-  const ModalModel t_model = solve(mesh, mat, true, band, mass);
+  const ModalModel t_model = solve(mesh, mat, true, band, mass, membrane);
   const Eigen::MatrixXd fields = torsional2_fields(mesh);
   const Eigen::SparseMatrix<double> t_mass = vertex_mass(t_model);
   for (int k = 0; k < 5; ++k) {
@@ -124,7 +127,7 @@ SphereCheck check_free_sphere(const TriMesh& mesh, double R, const Material& mat
   out.breathing_exact_hz = sphere_breathing_hz(R, mat);
   band.band_lo_hz = 0.995 * out.breathing_exact_hz;
   band.band_hi_hz = 1.005 * out.breathing_exact_hz;
-  const ModalModel b_model = solve(mesh, mat, true, band, mass);
+  const ModalModel b_model = solve(mesh, mat, true, band, mass, membrane);
   for (int i = 0; i < b_model.num_modes(); ++i)
     if (breathing_fraction(mesh, b_model.shapes[i]) >= 0.95) out.breathing_hz.push_back(b_model.frequency_hz(i));
   // On very thin shells the breathing mode sits among hundreds of high-order modes and

@@ -39,7 +39,7 @@ struct SphereCheck {
 
 // Free shell of mid-radius R centred at the origin, material with thickness set.
 SphereCheck check_free_sphere(const TriMesh& mesh, double radius, const Material& material,
-                              MassModel mass = MassModel::lumped);
+                              MassModel mass = MassModel::lumped, MembraneModel membrane = MembraneModel::cst);
 
 struct PlateCheck {
   std::string name;
