@@ -182,16 +182,6 @@ double uniform_strain_energy(const Material& mat, double area, const Eigen::Matr
          ((1 - nu) * (E * E).trace() + nu * E.trace() * E.trace());
 }
 
-double total_area(const TriMesh& mesh) {
-  double a = 0;
-  for (int t = 0; t < mesh.num_triangles(); ++t) {
-    const Eigen::Vector3d x0 = mesh.vertices.row(mesh.triangles(t, 0)), x1 = mesh.vertices.row(mesh.triangles(t, 1)),
-                          x2 = mesh.vertices.row(mesh.triangles(t, 2));
-    a += 0.5 * (x1 - x0).cross(x2 - x0).norm();
-  }
-  return a;
-}
-
 class ShellMembrane : public ::testing::TestWithParam<MembraneModel> {};
 
 // The membrane patch test: a uniform in-plane deformation gradient F (stretch and shear) of an
@@ -222,7 +212,7 @@ TEST_P(ShellMembrane, UniformScalingOfACurvedMeshIsExact) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(W.num_dofs());
   for (int v = 0; v < mesh.num_vertices(); ++v) q.segment<3>(3 * v) = (lambda - 1) * mesh.vertices.row(v).transpose();
   const double e = 0.5 * (lambda * lambda - 1);
-  const double exact = uniform_strain_energy(mat, total_area(mesh), e * Eigen::Matrix2d::Identity());
+  const double exact = uniform_strain_energy(mat, surface_area(mesh), e * Eigen::Matrix2d::Identity());
   EXPECT_NEAR(W.membrane_energy(q) / exact, 1.0, 1e-10);
 }
 
