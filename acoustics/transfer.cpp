@@ -291,7 +291,7 @@ Eigen::MatrixXcd sample_pressure(const HelmholtzPmlSolver& solver, int index, co
 // exact for R ≥ R_s when every source lies inside R_s. The quadrature (Gauss–Legendre in cos θ
 // times the trapezoid rule in φ) integrates the products exactly up to degree n_max.
 OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index, const Eigen::Vector3d& center,
-                                     double radius, double k, int n_max, double noise_floor)
+                                     double radius, double k, int n_max, double noise_floor, int resolved_degree)
     : center_(center), radius_(radius), k_(k), n_max_(n_max) {
   const SphereQuadrature quadrature(n_max, n_max + 1);
   std::vector<Eigen::Vector3d> points;
@@ -314,15 +314,19 @@ OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index
       spectrum += fmt::format(" {}:{:.1e}", n, total > 0 ? std::sqrt(degree_energy[size_t(n)] / total) : 0.0);
     spdlog::debug("outgoing expansion at R = {:.4g} m, kR = {:.3g}, share per degree:{}", radius, k * radius, spectrum);
   }
-  // Coefficients whose wave at R_s is below the noise floor (relative to the largest) are the
-  // FEM's discretization error, not radiation: dropped, so that the FFAT fit does not turn them
-  // into spurious higher terms.
+  // Coefficients whose wave at R_s is below the noise floor (relative to the largest), or of a
+  // degree finer than the mesh resolves, are the FEM's discretization error, not radiation:
+  // dropped, so that the FFAT fit does not turn them into spurious higher terms. The second kind
+  // can be above the floor: on the shells path's cube sphere (40 Q2 nodes around a great circle)
+  // the order-3 sphere at ka = π had 2.5e-3 of its field at R_s in degrees 17–21, at two nodes
+  // per wavelength; decaying like (R_s/R)^{n+1} they are gone by 1.5a, but close in the fit's
+  // fifth term held them, at 1.4e-2 of |p| (test TransferShells.OrderThreeExtraTermStandard).
   double largest = 0;
   for (int n = 0, q = 0; n <= n_max; ++n)
     for (int m = -n; m <= n; ++m, ++q) largest = std::max(largest, std::abs(coefficients_[q] * h[size_t(n)]));
   for (int n = 0, q = 0; n <= n_max; ++n)
     for (int m = -n; m <= n; ++m, ++q)
-      if (std::abs(coefficients_[q] * h[size_t(n)]) < noise_floor * largest) coefficients_[q] = 0;
+      if (n > resolved_degree || std::abs(coefficients_[q] * h[size_t(n)]) < noise_floor * largest) coefficients_[q] = 0;
   tail_ = total > 0 ? std::sqrt((degree_energy[size_t(n_max)] + (n_max > 0 ? degree_energy[size_t(n_max - 1)] : 0)) / total)
                     : 0;
 }
@@ -385,6 +389,9 @@ namespace {
 constexpr int kMaxFfatTerms = 16;
 // The outgoing expansion's highest degree (its projection samples (n+1)(2n+2) points).
 constexpr int kMaxExpansionDegree = 48;
+// Nodes per wavelength below which a wave on the air mesh is its discretization error (twice
+// the two of the Nyquist limit, where the mesh's error waves peak).
+constexpr int kResolvedNodesPerWavelength = 4;
 
 // M by leave-one-radius-out prediction: for each M, fit without radius i and predict it; the
 // largest relative misfit over i measures what M costs in extrapolation, not only in residual.
@@ -474,6 +481,10 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
   const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
 
   std::unique_ptr<HelmholtzPmlSolver> solver;
+  // The highest degree the air mesh resolves on the expansion's sphere. The tetrahedra's size
+  // there depends on gmsh's grading from the object (not bounded here), so the generic path
+  // keeps every degree its expansion grows to.
+  int resolved_degree = kMaxExpansionDegree;
   if (path == MeshPath::shells) {
     ShellsMeshSpec spec;
     spec.center = radiator.center;
@@ -489,6 +500,9 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
     const int s_order = int(std::ceil(P.angular_points_per_order * n_eff / (4.0 * P.fe_degree)));
     const int s_wave = int(std::ceil((M_PI / 2) * std::min(k_top * a, double(n_eff)) / k_top / h_wave));
     spec.cells_per_cube_edge = std::max({P.min_cells_per_cube_edge, s_order, s_wave});
+    // The equiangular cube sphere has 4 s p nodes around a great circle; a wave with fewer than
+    // kResolvedNodesPerWavelength of them per wavelength is not one the FEM represents.
+    resolved_degree = 4 * spec.cells_per_cube_edge * P.fe_degree / kResolvedNodesPerWavelength;
     solver = HelmholtzPmlSolver::on_concentric_shells(spec, options.solver);
   } else {
     AcousticDomainSpec spec;
@@ -567,7 +581,7 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       int n_max = std::min(degree + int(std::ceil(1.5 * k * a)) + 6, kMaxExpansionDegree);
       for (double previous_tail = HUGE_VAL;;) {
         auto grown = std::make_unique<OutgoingExpansion>(*solver, index, radiator.center, P.projection_radius * a,
-                                                         k, n_max, P.expansion_floor);
+                                                         k, n_max, P.expansion_floor, resolved_degree);
         if (expansion && grown->tail_fraction() > 0.5 * previous_tail) break;  // levelled off: keep the smaller
         expansion = std::move(grown);
         previous_tail = expansion->tail_fraction();

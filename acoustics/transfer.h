@@ -116,9 +116,11 @@ Radiator make_radiator(const TriMesh& surface);
 // The outgoing spherical-wave expansion of a solved field beyond a sphere R_s (see transfer.cpp).
 class OutgoingExpansion {
  public:
-  // Expands solution `index` of the solver.
+  // Expands solution `index` of the solver in degrees ≤ n_max and keeps those ≤ resolved_degree,
+  // the finest the FEM mesh represents on the sphere: above it, what the projection finds is the
+  // mesh's own error (waves at its element scale), however large.
   OutgoingExpansion(const HelmholtzPmlSolver& solver, int index, const Eigen::Vector3d& center, double radius,
-                    double k, int n_max, double noise_floor);
+                    double k, int n_max, double noise_floor, int resolved_degree);
   // p at center + R_i d, [nR, D].
   Eigen::MatrixXcd pressure(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& directions) const;
   // The same on the tensor grid θ_t × φ_f, columns θ-major (as ffat_grid_directions), by

@@ -432,6 +432,7 @@ struct ValidateArgs {
   std::vector<double> ka;
   std::vector<int> orders;      // spheres: n values (m as in the study's table)
   int sphere_triangles = 20480; // spheres: the generic path's sphere
+  bool extra_term = false;      // spheres: M = n + 2 for every case
   std::string model_path;  // surrogate: an open shell's modal model
   int mode = 0;
   double thickness = 4e-3;
@@ -460,6 +461,9 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--sphere-triangles", v.sphere_triangles, "spheres: triangles of the generic path's geodesic sphere")
       ->capture_default_str()
       ->check(CLI::Range(80, 2000000));
+  cmd->add_flag("--extra-term", v.extra_term,
+                "spheres: fit every case with M = n + 2 terms (one more than the exact field needs) and report the "
+                "last term's contribution");
   cmd->add_option("--model", v.model_path, "surrogate: an open shell's modal model (*.modes.h5)");
   cmd->add_option("--mode", v.mode, "surrogate: the mode to transfer")->capture_default_str();
   cmd->add_option("--thickness", v.thickness, "surrogate: first thickness (m), halved each step")->capture_default_str();
@@ -514,6 +518,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
         o.orders = kept;
       }
       o.generic_sphere_triangles = v.sphere_triangles;
+      o.extra_term = v.extra_term;
       if (!v.paths.empty()) {
         o.paths.clear();
         for (const auto& p : v.paths) o.paths.push_back(acoustics::parse_mesh_path(p));

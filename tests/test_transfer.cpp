@@ -120,10 +120,21 @@ TEST(AvailableMemory, HandsThisProcesssFreedHeapBackFirst) {
   EXPECT_GT(before - after, 200L << 20) << "resident " << before / 1e6 << " MB -> " << after / 1e6 << " MB";
 }
 
+// Degrees above the one the mesh resolves are dropped whatever their size (here every degree
+// is about as large as the others at R_s).
+TEST(OutgoingExpansionOfAKnownField, DropsTheDegreesAboveTheResolvedOne) {
+  const double k = 4.0;
+  const KnownOutgoingField field(k, 20, 1.2);
+  const OutgoingExpansion expansion(field, 0, Eigen::Vector3d::Zero(), 1.2, k, 24, 1e-12, 12);
+  EXPECT_EQ(expansion.highest_degree(), 12);
+  EXPECT_EQ(expansion.share_from_degree(13, 1.3), 0.0);
+  EXPECT_GT(expansion.share_from_degree(12, 1.3), 0.1);
+}
+
 TEST(OutgoingExpansionOfAKnownField, ScatteredAndTensorGridEvaluationsAgreeWithTheField) {
   const double k = 4.0;
   const KnownOutgoingField field(k, 20, 1.2);
-  const OutgoingExpansion expansion(field, 0, Eigen::Vector3d::Zero(), 1.2, k, 24, 1e-12);
+  const OutgoingExpansion expansion(field, 0, Eigen::Vector3d::Zero(), 1.2, k, 24, 1e-12, 24);
   EXPECT_EQ(expansion.highest_degree(), 20);
   const std::vector<double> radii{1.3, 2.0, 5.0};
   const std::vector<double> theta = ffat_theta_grid(13), phi = ffat_phi_grid(24);
@@ -174,9 +185,6 @@ TEST(TransferShells, OrderTwoAndThreeSpheres) {
   expect_map_error_below(run(2, 1, 1.0), 1e-2);
   expect_map_error_below(run(2, 1, 5.0), 1e-2);
   expect_map_error_below(run(3, 2, 1.0), 1e-2);
-  // M = n + 2 for n = 3: the maps hold 1 %; the extra term's contribution is measured at 5.7e-2
-  // (above the 1e-2: open, see the README) and so not asserted here.
-  expect_map_error_below(run(3, 2, M_PI, "standard", 5), 1e-2);
 }
 
 // A degree-6 field needs 7 terms near the sphere (h_6 = h_0 Σ_{j≤6} b_j x^{-j}): the transfer
@@ -190,19 +198,32 @@ TEST(TransferShells, OrderSixSphereGetsTheTermsItsNearFieldNeeds) {
   expect_map_error_below(r, 1e-2);
 }
 
-// M = n + 2 for the order-2 sphere: the extra term stays at noise level.
+// M = n + 2 for the order-2 sphere: the extra term stays at noise level (measured 6.4e-15 at
+// ka = 1; 1.2e-14 at ka = 10, 5.6e-2 before the expansion dropped the degrees the cube sphere
+// does not resolve).
 TEST(TransferShells, OrderTwoExtraTerm) {
-  const auto r = run(2, 1, 1.0, "standard", 4);
-  expect_map_error_below(r, 1e-2);
-  EXPECT_LE(r.extra_term, 1e-2);
+  for (double ka : {1.0, 10.0}) {
+    const auto r = run(2, 1, ka, "standard", 4);
+    expect_map_error_below(r, 1e-2);
+    EXPECT_LE(r.extra_term, 1e-2) << "ka " << ka;
+  }
 }
 
-// n = 3 at ka = π with M = n + 2 = 5, reference preset: the fifth term comes out at round-off
-// (measured 4.6e-14). With the standard preset it is 1.4e-2 (5.7e-2 while a forced M's map
-// started at 1.25a): its expansion keeps FEM-error waves of degree ≥ 5 above its floor (1e-3 of
-// the field at R_s, against the reference's 1e-4), and their series in 1/kR have large x⁴
-// coefficients, which the fifth term holds; so this checks the fit on data that holds n + 1
-// terms (27 s).
+// n = 3 with M = n + 2 = 5, standard preset. Before the expansion dropped the degrees finer than
+// the cube sphere resolves, the fifth term held the mesh's error waves (degrees 17–21, 2.5e-3
+// of the field at R_s, at ka = π): 1.4e-2 of |p| at ka = π, 0.12 at ka = 10, and at ka = 0.1 a
+// far-field error of 0.86. Measured now: 2.0e-3 (ka = 0.1), 5.2e-14 (π), 7.6e-14 (10), map
+// errors 3.2e-3, 1.8e-3, 3.6e-3.
+TEST(TransferShells, OrderThreeExtraTermStandard) {
+  for (double ka : {0.1, M_PI, 10.0}) {
+    const auto r = run(3, 2, ka, "standard", 5);
+    expect_map_error_below(r, 1e-2);
+    EXPECT_LE(r.extra_term, 1e-2) << "ka " << ka;
+  }
+}
+
+// The same on the reference preset: the fifth term comes out at round-off (measured 4.6e-14,
+// 5.3e-14 on 2026-12-21).
 TEST(TransferShells, OrderThreeExtraTerm) {
   const auto r = run(3, 2, M_PI, "reference", 5);
   std::printf("n = 3, ka = pi, M = 5: extra term %.2e, far-field error %.2e\n", r.extra_term, r.error_far);

@@ -124,6 +124,7 @@ std::vector<SphereTransferResult> run_sphere_study(const SphereStudyOptions& o) 
           c.preset = preset;
           c.path = path;
           c.surface_triangles = o.generic_sphere_triangles;
+          c.terms = o.extra_term ? n + 2 : 0;
           try {
             out.push_back(run_sphere_transfer_case(c));
             const auto& r = out.back();
@@ -163,15 +164,16 @@ std::string sphere_study_markdown(const std::vector<SphereTransferResult>& resul
        "Sphere a = 0.1 m, surface displacement U·Y_n^m, air c = 343 m/s, ρ = 1.225 kg/m³. Error of a map: "
        "max over 400 random directions |p_FFAT − p_exact| / max |p_exact| (complex p) at R; far field: Ψ1 "
        "against formulas.md §2.3. d_rad: radiation damping 2W/ω² against the exact radiated power.\n\n"
-       "| path | preset | n | m | ka | R_inner | 3a | 5a | 10a | far | d_rad | M | grid | fit res. | cond | "
-       "unknowns | time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "M-th term: the last term's largest contribution at the sample radii, relative to max |p|.\n\n"
+       "| path | preset | n | m | ka | R_inner | 3a | 5a | 10a | far | d_rad | M | M-th term | grid | fit res. | "
+       "cond | unknowns | time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char line[512];
   for (const auto& r : results) {
     std::snprintf(line, sizeof line,
-                  "| %s | %s | %d | %d | %.3g | %.1e | %.1e | %.1e | %.1e | %.1e | %+.1e | %d | %dx%d | %.0e | %.0f | "
-                  "%lld | %.1f |\n",
+                  "| %s | %s | %d | %d | %.3g | %.1e | %.1e | %.1e | %.1e | %.1e | %+.1e | %d | %.1e | %dx%d | %.0e | "
+                  "%.0f | %lld | %.1f |\n",
                   to_string(r.c.path), r.c.preset.c_str(), r.c.n, r.c.m, r.c.ka, r.error_inner, r.error_3a,
-                  r.error_5a, r.error_10a, r.error_far, r.radiation_damping_error, r.terms, r.ntheta, r.nphi,
+                  r.error_5a, r.error_10a, r.error_far, r.radiation_damping_error, r.terms, r.extra_term, r.ntheta, r.nphi,
                   r.fit_residual, r.fit_condition, r.unknowns, r.seconds);
     s << line;
   }

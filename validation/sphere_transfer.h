@@ -45,6 +45,10 @@ struct SphereStudyOptions {
   // coarser sphere's own shape error shows (n = 3 at ka = 1: 1.03e-2 on 5120 triangles, 3.9e-3 on
   // 20480, whose facets lie 4× closer to the sphere).
   int generic_sphere_triangles = 20480;
+  // Every case fitted with M = n + 2 terms: the exact field holds n + 1, so the last term's
+  // contribution at the sample radii (the table's "M-th term") measures what the fit makes of
+  // the FEM's error.
+  bool extra_term = false;
 };
 std::vector<SphereTransferResult> run_sphere_study(const SphereStudyOptions& options);
 std::string sphere_study_markdown(const std::vector<SphereTransferResult>& results);
