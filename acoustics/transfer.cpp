@@ -327,6 +327,12 @@ OutgoingExpansion::OutgoingExpansion(const HelmholtzPmlSolver& solver, int index
   for (int n = 0, q = 0; n <= n_max; ++n)
     for (int m = -n; m <= n; ++m, ++q)
       if (n > resolved_degree || std::abs(coefficients_[q] * h[size_t(n)]) < noise_floor * largest) coefficients_[q] = 0;
+  if (resolved_degree < n_max && spdlog::should_log(spdlog::level::debug)) {
+    double above = 0;
+    for (int n = resolved_degree + 1; n <= n_max; ++n) above += degree_energy[size_t(n)];
+    spdlog::debug("outgoing expansion: degrees {}-{}, finer than the mesh resolves, dropped ({:.1e} of the field at R_s)",
+                  resolved_degree + 1, n_max, total > 0 ? std::sqrt(above / total) : 0.0);
+  }
   tail_ = total > 0 ? std::sqrt((degree_energy[size_t(n_max)] + (n_max > 0 ? degree_energy[size_t(n_max - 1)] : 0)) / total)
                     : 0;
 }
