@@ -800,8 +800,9 @@ namespace {
 // weighted per radius; 3: up to highest_degree + 1 terms (multipole sampling) where the
 // preset's terms fail; 4: the generic PML capped in wavelengths at high ka; 5: frequency bands
 // (one mesh, one factorization, GMRES near it); 6: a forced M's map starts where the degrees ≥ M
-// are below the fit tolerance.
-constexpr int kTransferAlgorithmRevision = 6;
+// are below the fit tolerance; 7: the shells path's expansion drops the degrees finer than its
+// cube sphere resolves.
+constexpr int kTransferAlgorithmRevision = 7;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
