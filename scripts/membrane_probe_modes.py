@@ -8,7 +8,7 @@
 # leaves mesh-scale radial patterns nearly free: 120 spurious modes at 6.9 kHz). Shift-invert
 # eigsh near SHIFT_HZ, then the degree purity of each mode (as sphere_mode_purity.py).
 #   /usr/bin/python3 scripts/membrane_probe_modes.py sphere.obj cst|smooth-hoop [SHIFT_HZ [COUNT]]
-# About 2-4 minutes for 120 modes of a 20k-triangle sphere.
+# 120 modes of a 20k-triangle sphere: 50 s on a quiet machine, up to 4 min beside other jobs.
 import sys
 import time
 
