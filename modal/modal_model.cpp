@@ -285,8 +285,9 @@ ModalModel read_modal_model(const std::string& path) {
   if (shell && in.has_attr("/", "mass_model")) m.mass_model = in.attr_string("/", "mass_model");
   if (shell && in.has_attr("/", "membrane_model")) {
     m.membrane_model = in.attr_string("/", "membrane_model");
-    if (m.membrane_model != "cst" && m.membrane_model != "smoothed")
-      in.error("attribute 'membrane_model' on /", "is '" + m.membrane_model + "', expected 'cst' or 'smoothed'");
+    if (m.membrane_model != "cst" && m.membrane_model != "smoothed" && m.membrane_model != "curved")
+      in.error("attribute 'membrane_model' on /",
+               "is '" + m.membrane_model + "', expected 'cst', 'curved' or 'smoothed'");
   }
 
   // ---- mesh ----

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numeric>
@@ -23,10 +24,14 @@ std::string to_string(BendingModel b) { return b == BendingModel::midedge ? "mid
 MembraneModel parse_membrane_model(const std::string& s) {
   if (s.empty() || s == "cst") return MembraneModel::cst;
   if (s == "smoothed") return MembraneModel::smoothed;
+  if (s == "curved") return MembraneModel::curved;
   throw InputError("unknown membrane model '" + s + "'",
-                   "use 'cst' (constant-strain triangles, the default) or 'smoothed' (edge-smoothed strain)");
+                   "use 'cst' (constant-strain triangles, the default), 'curved' (quadratic patch through the "
+                   "rest curvature) or 'smoothed' (edge-smoothed strain)");
 }
-std::string to_string(MembraneModel m) { return m == MembraneModel::cst ? "cst" : "smoothed"; }
+std::string to_string(MembraneModel m) {
+  return m == MembraneModel::cst ? "cst" : m == MembraneModel::smoothed ? "smoothed" : "curved";
+}
 
 MassModel parse_mass_model(const std::string& s) {
   if (s == "lumped") return MassModel::lumped;
@@ -60,9 +65,9 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
     : rest_(rest_mesh), topology_(build_edge_topology(rest_mesh)), material_(material), bending_(bending),
       membrane_(membrane), num_vertices_(rest_mesh.num_vertices()) {
   validate_material(material, true);
-  if (membrane_ == MembraneModel::smoothed && bending_ != BendingModel::midedge)
-    throw InputError("the smoothed membrane needs the mid-edge bending model",
-                     "use --bending midedge (the default) with --membrane smoothed");
+  if (membrane_ != MembraneModel::cst && bending_ != BendingModel::midedge)
+    throw InputError("the " + to_string(membrane_) + " membrane needs the mid-edge bending model",
+                     "use --bending midedge (the default) with --membrane " + to_string(membrane_));
   const double E = material.youngs_modulus, h = material.thickness;
   nu_ = material.poisson_ratio;
   k_membrane_ = E * h / (2 * (1 - nu_ * nu_));
@@ -123,6 +128,7 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
       }
       second_form_edge_values<double>(x, d, r.s_bending);
     }
+    if (membrane_ == MembraneModel::curved) set_curved_rest();
   } else {
     for (const auto& e : topology_.edges) {
       if (e.tri[1] < 0) continue;
@@ -152,6 +158,125 @@ ShellEnergy::ShellEnergy(const TriMesh& rest_mesh, const Material& material, Ben
       hinges_[h].theta = std::atan2(dot(cross(n1, n2), e), dot(n1, n2));
     }
   }
+}
+
+namespace {
+// C[j][i][k]: the coefficient of δ_k d_k in the patch's derivative at edge midpoint j along edge
+// direction i, 4 (Δλ_{k+1} λ_{k+2} + λ_{k+1} Δλ_{k+2}) with λ = midpoint j (λ_j = 0, the others
+// ½) and Δλ = edge i (−1 at i+1, +1 at i+2). Each entry is 0 or ±2.
+struct PatchCoefficients {
+  double c[3][3][3];
+  PatchCoefficients() {
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+          auto lambda = [&](int m) { return m % 3 == j ? 0.0 : 0.5; };
+          auto dlambda = [&](int m) { return m % 3 == (i + 1) % 3 ? -1.0 : m % 3 == (i + 2) % 3 ? 1.0 : 0.0; };
+          c[j][i][k] = 4.0 * (dlambda(k + 1) * lambda(k + 2) + lambda(k + 1) * dlambda(k + 2));
+        }
+  }
+};
+const PatchCoefficients kPatch;
+}  // namespace
+
+void ShellEnergy::set_curved_rest() {
+  // Vertex normals per smoothing group: the corners of the triangles around a vertex that are
+  // joined through non-crease interior edges share one normal, Σ (a × b)/(|a|²|b|²) over their
+  // corners (a, b: the corner's two edges; Max 1999, exact when the ring lies on a sphere).
+  const int T = rest_.num_triangles();
+  auto corner_id = [](int t, int i) { return 3 * t + i; };
+  std::vector<int> parent(3 * T);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::function<int(int)> root = [&](int c) { return parent[c] == c ? c : parent[c] = root(parent[c]); };
+  std::vector<V3> face_normal(T);
+  for (int t = 0; t < T; ++t) {
+    V3 x[3];
+    for (int i = 0; i < 3; ++i) x[i] = row3(rest_.vertices, rest_.triangles(t, i));
+    face_normal[t] = normalized(cross(x[1] - x[0], x[2] - x[0]));
+  }
+  auto local_index = [&](int t, int v) {
+    for (int i = 0; i < 3; ++i)
+      if (rest_.triangles(t, i) == v) return i;
+    throw NumericalError("curved membrane: vertex " + std::to_string(v) + " not in triangle " + std::to_string(t));
+  };
+  for (int t = 0; t < T; ++t) {
+    RestTriangle& r = triangles_[t];
+    for (int k = 0; k < 3; ++k) {
+      r.crease[k] = false;
+      if (r.flap[k] < 0) continue;
+      const EdgeTopology::Edge& edge = topology_.edges[r.edge[k]];
+      const int f = edge.tri[0] == t ? edge.tri[1] : edge.tri[0];
+      const double c = std::clamp(dot(face_normal[t], face_normal[f]), -1.0, 1.0);
+      r.crease[k] = std::acos(c) > kCreaseAngle;
+      if (r.crease[k] || f < t) continue;
+      for (int v : {edge.v0, edge.v1}) parent[root(corner_id(t, local_index(t, v)))] = root(corner_id(f, local_index(f, v)));
+    }
+  }
+  std::vector<V3> group_normal(3 * T, V3(0.0, 0.0, 0.0));
+  for (int t = 0; t < T; ++t) {
+    V3 x[3];
+    for (int i = 0; i < 3; ++i) x[i] = row3(rest_.vertices, rest_.triangles(t, i));
+    for (int i = 0; i < 3; ++i) {
+      const V3 a = x[(i + 1) % 3] - x[i], b = x[(i + 2) % 3] - x[i];
+      V3& n = group_normal[root(corner_id(t, i))];
+      n = n + cross(a, b) * (1.0 / (dot(a, a) * dot(b, b)));
+    }
+  }
+  // Sagittas: the normal section along edge k has curvature κ = ē·(n̄_b − n̄_a)/|ē|², its arc
+  // rises δ = κ|ē|²/8 above the chord's midpoint.
+  const std::vector<double> zero(21, 0.0);
+  for (int t = 0; t < T; ++t) {
+    RestTriangle& r = triangles_[t];
+    V3 x[3], n[3];
+    for (int i = 0; i < 3; ++i) {
+      x[i] = row3(rest_.vertices, rest_.triangles(t, i));
+      n[i] = normalized(group_normal[root(corner_id(t, i))]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const V3 e = x[(k + 2) % 3] - x[(k + 1) % 3];
+      r.sagitta[k] = dot(e, n[(k + 2) % 3] - n[(k + 1) % 3]) / 8.0;
+      r.rest_length[k] = norm(e);
+    }
+    // The rest patch by the same code as the deformed one, so that its strain is exactly zero at rest.
+    Vec3<double> D[3][3];
+    curved_patch_tangents<double>(t, zero, D);
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i < 3; ++i) r.s_patch[j][i] = dot(D[j][i], D[j][i]);
+      Eigen::Matrix2d abar;
+      abar << r.s_patch[j][1], dot(D[j][1], D[j][2]), dot(D[j][1], D[j][2]), r.s_patch[j][2];
+      r.abar_inv_patch[j] = abar.inverse();
+    }
+  }
+}
+
+template <class S>
+void ShellEnergy::curved_patch_tangents(int t, const std::vector<S>& local, Vec3<S> D[3][3]) const {
+  const RestTriangle& r = triangles_[t];
+  auto position = [&](int v, int slot) {
+    return Vec3<S>(rest_.vertices(v, 0) + local[slot], rest_.vertices(v, 1) + local[slot + 1],
+                   rest_.vertices(v, 2) + local[slot + 2]);
+  };
+  Vec3<S> x[3];
+  for (int i = 0; i < 3; ++i) x[i] = position(rest_.triangles(t, i), 3 * i);
+  const Vec3<S> n = normalized(cross(x[1] - x[0], x[2] - x[0]));
+  Vec3<S> lift[3], e[3];  // δ_k d_k; the edges
+  for (int k = 0; k < 3; ++k) {
+    e[k] = x[(k + 2) % 3] - x[(k + 1) % 3];
+    Vec3<S> d = n;
+    if (r.flap[k] >= 0 && !r.crease[k]) {
+      const Vec3<S> q = position(r.flap[k], 9 + 3 * k);
+      d = normalized(n + normalized(cross(x[(k + 1) % 3] - x[(k + 2) % 3], q - x[(k + 2) % 3])));
+    }
+    lift[k] = d * (norm(e[k]) * (r.sagitta[k] / r.rest_length[k]));
+  }
+  // x(λ) = Σ λ_i x_i + Σ_k 4 λ_{k+1} λ_{k+2} δ_k d_k: along edge direction i its derivative is
+  // e_i plus the lifts' terms (PatchCoefficients).
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      D[j][i] = e[i];
+      for (int k = 0; k < 3; ++k)
+        if (kPatch.c[j][i][k] != 0.0) D[j][i] = D[j][i] + lift[k] * kPatch.c[j][i][k];
+    }
 }
 
 void ShellEnergy::set_flap_unfolding(RestTriangle& r, int k, const Vec3<double> x[3], const Vec3<double>& q) {
@@ -227,6 +352,18 @@ S ShellEnergy::triangle_membrane(int t, const std::vector<S>& local) const {
     ds[k] = 0.5 * (dot(e, e) - r.s_membrane[k]);
   }
   if (membrane_ == MembraneModel::cst) return (k_membrane_ * r.area) * edge_form_energy(ds, r.abar_inv, nu_);
+  if (membrane_ == MembraneModel::curved) {
+    // The patch's Green strain at the three edge midpoints, Ā/3 each (header).
+    Vec3<S> D[3][3];
+    curved_patch_tangents<S>(t, local, D);
+    S w = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      S dj[3];
+      for (int i = 0; i < 3; ++i) dj[i] = 0.5 * (dot(D[j][i], D[j][i]) - r.s_patch[j][i]);
+      w = w + edge_form_energy(dj, r.abar_inv_patch[j], nu_);
+    }
+    return (k_membrane_ * r.area / 3.0) * w;
+  }
   // Edge-smoothed: Ā_T/3 ψ(Ē_k) at each edge (header).
   S w = 0.0;
   for (int k = 0; k < 3; ++k) {

@@ -34,6 +34,23 @@
 // lets mesh-scale radial wrinkles cost too little (two neighbours' opposite strains cancel) and
 // they enter the modes, so it is an option, not the default.
 //
+// Membrane (optional, "curved"): the Green strain of a curved quadratic patch instead of the flat
+// facet. The constant-strain triangle measures a normal displacement w's hoop strain through the
+// facets' tilt, with an error of first order in h|∇w| that depends on the facets' shapes: on
+// irregular meshes of thin curved shells (h/R = 1e-4) it forces mesh-scale radial wrinkles into
+// the modes (README, "Validation"). The patch is the P2 triangle through the three vertices and
+// three edge nodes p_k = ½(x_{k+1} + x_{k+2}) + δ_k d_k, so
+//   x(λ) = Σ_i λ_i x_i + Σ_k 4 λ_{k+1} λ_{k+2} δ_k d_k   (barycentric λ),
+// with d_k the edge's mean-normal director (φ not included: the membrane depends on the vertices
+// only) and δ_k the sagitta of the edge's normal section, δ̄_k = ē_k·(n̄_{k+2} − n̄_{k+1})/8 at
+// rest from vertex normals (Max 1999 weights: exact for vertices on a sphere), carried by the
+// deformed edge as δ_k = δ̄_k |e_k|/|ē_k| (so uniform scaling, the breathing mode, stays exact).
+// The strain E = ½ ā_j⁻¹(a_j − ā_j) is evaluated at the three edge midpoints j from the patch's
+// tangents along the three edge directions, each weighted Ā/3. It vanishes at rest and under
+// rigid motions; on flat parts (δ̄ = 0) it is the constant-strain triangle exactly. Creases (the
+// can's bottom edge: dihedral angle above kCreaseAngle) split the vertex normals, and their edge
+// nodes are lifted along each face's own normal, so a fold stays a fold.
+//
 // Generalized coordinates q = [u (3N, vertex displacements, m); φ (E edge angles, rad)].
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -50,8 +67,12 @@ enum class BendingModel { midedge, hinge };
 BendingModel parse_bending_model(const std::string& s);  // "midedge" | "hinge"
 std::string to_string(BendingModel b);
 
-enum class MembraneModel { cst, smoothed };
-MembraneModel parse_membrane_model(const std::string& s);  // "cst" | "smoothed" ("" reads as cst)
+enum class MembraneModel { cst, smoothed, curved };
+// The curved membrane treats an edge whose rest dihedral angle (between its two faces' normals)
+// exceeds this as a crease: 30° is well above a smooth surface's facet angles at any mesh the
+// modes resolve (a 320-triangle icosphere has 20°) and well below a designed fold (the can: 90°).
+constexpr double kCreaseAngle = 30.0 * 3.14159265358979323846 / 180.0;
+MembraneModel parse_membrane_model(const std::string& s);  // "cst" | "smoothed" | "curved" ("" reads as cst)
 std::string to_string(MembraneModel m);
 
 // Lumped: ρhĀ/3 to each vertex of a triangle. Consistent: the P1 mass ρhĀ/12 (1 + δ_ij).
@@ -128,6 +149,14 @@ class ShellEnergy {
     double flap_area[3];
     double s_flap[3][2];
     double flap_to_triangle[3][3][3];
+    // Curved membrane: the rest sagittas δ̄_k and |ē_k|, whether edge k is a crease (its node
+    // lifted along this face's normal), and at each edge midpoint j the rest patch's squared
+    // tangents |D_i x̄|² along the three edge directions and its inverse metric in (D_1, D_2).
+    double sagitta[3];
+    double rest_length[3];
+    bool crease[3];
+    double s_patch[3][3];
+    Eigen::Matrix2d abar_inv_patch[3];
   };
   struct RestHinge {
     int v[4];  // a, b (the edge), c (in the first triangle), d (in the second)
@@ -135,6 +164,9 @@ class ShellEnergy {
   };
   static void set_flap_unfolding(RestTriangle& r, int k, const Vec3<double> x[3], const Vec3<double>& q);
   template <class S> S triangle_membrane(int t, const std::vector<S>& local) const;
+  // The curved patch's tangents D[j][i] at edge midpoint j along edge direction i.
+  template <class S> void curved_patch_tangents(int t, const std::vector<S>& local, Vec3<S> D[3][3]) const;
+  void set_curved_rest();
   template <class S> S triangle_bending(int t, const std::vector<S>& local) const;
   template <class S> S hinge_bending(int h, const std::vector<S>& local) const;
   std::vector<int> triangle_dofs(int t) const;  // 21 slots: 3 vertices, 3 flaps, 3 edge angles

@@ -178,7 +178,7 @@ void add_modes_options(CLI::App* cmd, ModesArgs& a) {
   cmd->add_option("--bending", a.bending, "midedge (convergent, default) | hinge (reference only)")
       ->capture_default_str();
   cmd->add_option("--mass", a.mass, "lumped (default) | consistent | averaged")->capture_default_str();
-  cmd->add_option("--membrane", a.membrane, "cst (constant-strain triangles, default) | smoothed (edge-smoothed strain)")
+  cmd->add_option("--membrane", a.membrane, "cst (constant-strain triangles, default) | curved (quadratic patch through the rest curvature) | smoothed (edge-smoothed strain)")
       ->capture_default_str();
   cmd->add_option("--vtu", a.vtu_dir, "write mode shapes for ParaView into this directory");
   cmd->add_option("--vtu-modes", a.vtu_count, "how many modes --vtu writes")->capture_default_str();
@@ -476,7 +476,7 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
   cmd->add_option("--h-over-r", v.thickness_over_radius, "shells: sphere thickness over radius")
       ->capture_default_str();
   cmd->add_option("--mass", v.mass, "shells: lumped | consistent | averaged")->capture_default_str();
-  cmd->add_option("--membrane", v.membrane, "shells: cst | smoothed")->capture_default_str();
+  cmd->add_option("--membrane", v.membrane, "shells, convergence: cst | curved | smoothed")->capture_default_str();
   cmd->add_option("--geodesic-frequency", v.geodesic_frequency,
                   "shells: use a geodesic sphere of 20 k^2 triangles instead of the 4-subdivision icosphere");
   cmd->add_option("--gmsh-triangles", v.gmsh_triangles, "shells: target triangles of the gmsh sphere")
@@ -504,7 +504,8 @@ void add_validate_command(CLI::App& app, ValidateArgs& v) {
       spheres.emplace_back("gmsh frontal mesh, " + shell, check_free_sphere(make_sphere(R, size), R, steel, mass, membrane));
       md = shells_validation_markdown(spheres, {check_square_plate(6000), check_circular_plate(6000)});
     } else if (v.study == "convergence") {
-      const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement);
+      const ConvergenceStudy s = run_can_convergence(v.edge_lengths, v.modes, v.junction_refinement,
+                                                         parse_membrane_model(v.membrane));
       md = "# Convergence of the default can's modes\n\n" + convergence_markdown(s);
       write_text(v.out_dir + "/convergence.csv", convergence_csv(s));
     } else if (v.study == "spheres") {

@@ -129,6 +129,13 @@ void require_midedge_shell(const ModalModel& model) {
     throw InputError("modal model with bending model '" + model.bending_model +
                          "': the reduced nonlinear forces implement the mid-edge (Kirchhoff-Love) energy only",
                      "recompute the modes with `shellsound modes ... --bending midedge` (the default)");
+  // The hand-differentiated kernels implement the constant-strain membrane; the curved and the
+  // smoothed ones (modes for the thin-sphere cases) have no kernel yet, and mixing a CST
+  // remainder with their linear modes would be an inconsistent model.
+  if (!model.membrane_model.empty() && model.membrane_model != "cst")
+    throw InputError("modal model with membrane model '" + model.membrane_model +
+                         "': the reduced nonlinear forces implement the constant-strain (cst) membrane only",
+                     "recompute the modes without --membrane (cst, the default), or synthesize linearly");
   const EdgeTopology topo = build_edge_topology(model.mesh);
   if (model.edge_angles.rows() != model.num_modes() || model.edge_angles.cols() != Eigen::Index(topo.edges.size()))
     throw InputError("modal model: /modes/edge_angles is [" + std::to_string(model.edge_angles.rows()) + ", " +

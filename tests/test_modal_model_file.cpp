@@ -220,12 +220,15 @@ TEST_F(ModalModelFile, MembraneModelAttributeRoundTripsAndUnknownOnesAreRefused)
   ModalModel m = small_shell();
   write_modal_model(m, path("cst.modes.h5"));
   EXPECT_FALSE(h5::File::open_read(path("cst.modes.h5")).has_attr("/", "membrane_model"));
-  m.membrane_model = "smoothed";
-  write_modal_model(m, path("smoothed.modes.h5"));
-  expect_same(m, read_modal_model(path("smoothed.modes.h5")));
+  for (const char* membrane : {"smoothed", "curved"}) {
+    m.membrane_model = membrane;
+    write_modal_model(m, path(std::string(membrane) + ".modes.h5"));
+    expect_same(m, read_modal_model(path(std::string(membrane) + ".modes.h5")));
+  }
   m.membrane_model = "quadratic";
   write_modal_model(m, path("unknown.modes.h5"));
-  expect_input_error([&] { read_modal_model(path("unknown.modes.h5")); }, {"membrane_model", "quadratic", "smoothed"});
+  expect_input_error([&] { read_modal_model(path("unknown.modes.h5")); },
+                     {"membrane_model", "quadratic", "curved", "smoothed"});
 }
 
 TEST_F(ModalModelFile, SolidRoundTripIsExact) {

@@ -270,6 +270,22 @@ namespace {
 // The modal derivatives' right-hand sides (synthesis/modal_derivatives.cpp) come from the
 // remainder kernel by symmetric differences, T(a, a) = [ρ(εa) + ρ(−εa)]/ε² and polarization; the
 // same T(φ_i, φ_j) = (∂K·φ_i)φ_j as the central difference of assembled Hessians, to 1e-8.
+// The kernels implement the constant-strain membrane: a model of another membrane is refused
+// by name rather than given a remainder of a different energy.
+TEST(ReducedForces, RefusesAModelOfAnotherMembrane) {
+  ModalModel model = small_can();
+  for (const char* membrane : {"curved", "smoothed"}) {
+    model.membrane_model = membrane;
+    try {
+      ShellRemainderKernel kernel(model);
+      ADD_FAILURE() << membrane << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(membrane), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cst"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ReducedForces, SecondDerivativeOfTheGradientFromTheKernelMatchesTheHessians) {
   const ModalModel& model = small_can();
   const ShellEnergy energy(model.mesh, model.material, BendingModel::midedge);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "meshes/generators.h"
 #include "modal/shell_energy.h"
 
 namespace shellsound {
@@ -110,7 +111,8 @@ TEST_P(ShellEnergyDerivatives, FrameInvariant) {
 INSTANTIATE_TEST_SUITE_P(Models, ShellEnergyDerivatives,
                          ::testing::Values(EnergyModels{BendingModel::midedge, MembraneModel::cst},
                                            EnergyModels{BendingModel::hinge, MembraneModel::cst},
-                                           EnergyModels{BendingModel::midedge, MembraneModel::smoothed}),
+                                           EnergyModels{BendingModel::midedge, MembraneModel::smoothed},
+                                           EnergyModels{BendingModel::midedge, MembraneModel::curved}),
                          [](const auto& info) {
                            return to_string(info.param.bending) + "_" + to_string(info.param.membrane);
                          });
@@ -216,7 +218,8 @@ TEST_P(ShellMembrane, UniformScalingOfACurvedMeshIsExact) {
   EXPECT_NEAR(W.membrane_energy(q) / exact, 1.0, 1e-10);
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, ShellMembrane, ::testing::Values(MembraneModel::cst, MembraneModel::smoothed),
+INSTANTIATE_TEST_SUITE_P(Models, ShellMembrane,
+                         ::testing::Values(MembraneModel::cst, MembraneModel::smoothed, MembraneModel::curved),
                          [](const auto& info) { return to_string(info.param); });
 
 // Where the strain varies the smoothed membrane is softer than the constant-strain triangle: ψ is
@@ -235,6 +238,69 @@ TEST(ShellMembrane, SmoothedIsSofterThanTheConstantStrainTriangleUnderVaryingStr
   const double w_cst = cst.membrane_energy(q), w_smoothed = smoothed.membrane_energy(q);
   EXPECT_LT(w_smoothed, w_cst);
   EXPECT_GT(w_smoothed, 0.5 * w_cst);
+}
+
+// On flat parts the curved membrane is the constant-strain triangle exactly, in any state: the
+// rest sagittas vanish (all vertex normals are parallel), so the patch is the flat facet.
+TEST(ShellMembrane, CurvedIsTheConstantStrainTriangleOnFlatParts) {
+  const TriMesh mesh = perturbed_grid(5, 0.1, 0.3, 0, 6);
+  const ShellEnergy cst(mesh, steel_1mm(), BendingModel::midedge, MembraneModel::cst);
+  const ShellEnergy curved(mesh, steel_1mm(), BendingModel::midedge, MembraneModel::curved);
+  const Eigen::VectorXd q = random_state(cst, 2e-3, 0.05, 8);
+  EXPECT_NEAR(curved.membrane_energy(q) / cst.membrane_energy(q), 1.0, 1e-13);
+}
+
+// The radial membrane force of a smooth radial field w = ε P_2(cos θ) on a free sphere: the
+// linear membrane strain of a purely radial displacement is (w/R) I, so the radial force on
+// vertex v is 2Eh/((1-ν)R²) ∫φ_v w dA ≈ 2Eh/((1-ν)R²) w_v A_v (A_v: a third of its triangles'
+// areas), with no derivatives of w. On an irregular gmsh mesh the constant-strain triangle
+// measures the hoop strain through the facets' tilt, with an error of first order in h|∇w|
+// that varies from vertex to vertex: the mesh-scale forcing that mixed wrinkles into the thin
+// sphere's modes. The curved patch's error is ten times smaller and falls with the mesh size.
+double radial_force_error(const TriMesh& mesh, double R, MembraneModel model) {
+  Material mat = steel_1mm();
+  mat.thickness = 1e-5;  // bending ~ (h/ℓ)² ~ 1e-5 of the membrane's force: negligible
+  const int nv = mesh.num_vertices();
+  std::vector<double> vertex_area(nv, 0.0);
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const Eigen::Vector3d a = mesh.vertices.row(mesh.triangles(t, 0)), b = mesh.vertices.row(mesh.triangles(t, 1)),
+                          c = mesh.vertices.row(mesh.triangles(t, 2));
+    for (int i = 0; i < 3; ++i) vertex_area[mesh.triangles(t, i)] += (b - a).cross(c - a).norm() / 6.0;
+  }
+  const ShellEnergy W(mesh, mat, BendingModel::midedge, model);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(W.num_dofs()), w(nv);
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d x = mesh.vertices.row(v).transpose() / R;
+    w[v] = 1e-6 * 0.5 * (3 * x.z() * x.z() - 1);
+    u.segment<3>(3 * v) = w[v] * x;
+  }
+  const Eigen::VectorXd f = W.rest_stiffness() * u;
+  const double c = 2 * mat.youngs_modulus * mat.thickness / ((1 - mat.poisson_ratio) * R * R);
+  double err2 = 0, ref2 = 0;
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Vector3d x = mesh.vertices.row(v).transpose() / R;
+    const double expected = c * w[v] * vertex_area[v];
+    err2 += std::pow(f.segment<3>(3 * v).dot(x) - expected, 2);
+    ref2 += expected * expected;
+  }
+  return std::sqrt(err2 / ref2);
+}
+
+// Measured (rms over the vertices, relative): gmsh spheres of 1000 / 4000 / 16000 triangles,
+// constant-strain triangle 7.6e-2 / 6.1e-2 / 5.0e-2 (barely converging), curved patch 1.9e-2 /
+// 6.5e-3 / 2.0e-3.
+TEST(ShellMembrane, CurvedMembraneForceOfASmoothRadialFieldOnAnIrregularSphereIsSmooth) {
+  const double R = 0.1;
+  MeshSize coarse, fine;
+  coarse.triangles = 1000;
+  fine.triangles = 4000;
+  const TriMesh coarse_mesh = make_sphere(R, coarse), fine_mesh = make_sphere(R, fine);
+  const double curved_coarse = radial_force_error(coarse_mesh, R, MembraneModel::curved);
+  const double curved_fine = radial_force_error(fine_mesh, R, MembraneModel::curved);
+  const double cst_fine = radial_force_error(fine_mesh, R, MembraneModel::cst);
+  EXPECT_LT(curved_fine, 1e-2);
+  EXPECT_GT(curved_coarse / curved_fine, 2.0);  // of higher than first order (h halves)
+  EXPECT_GT(cst_fine, 4 * curved_fine);
 }
 
 }  // namespace

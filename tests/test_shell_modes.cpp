@@ -36,6 +36,7 @@ struct SphereCase {
   int size;                   // k, or the gmsh triangle target
   double thickness_over_radius;
   MassModel mass;
+  MembraneModel membrane = MembraneModel::cst;
 };
 
 class FreeSphericalShell : public ::testing::TestWithParam<SphereCase> {};
@@ -47,7 +48,7 @@ TEST_P(FreeSphericalShell, MatchesHayekTorsionalAndBreathingModes) {
   size.triangles = c.size;
   const TriMesh mesh = c.icosahedral ? make_geodesic_sphere(R, c.size) : make_sphere(R, size);
   ASSERT_LE(mesh.num_triangles(), 20000);
-  const SphereCheck s = check_free_sphere(mesh, R, steel(c.thickness_over_radius * R), c.mass);
+  const SphereCheck s = check_free_sphere(mesh, R, steel(c.thickness_over_radius * R), c.mass, c.membrane);
   EXPECT_EQ(s.rigid_modes_removed, 6);
   EXPECT_LE(s.max_residual, 1e-12);
   EXPECT_LE(s.max_orthonormality_error, 1e-10);
@@ -90,13 +91,15 @@ INSTANTIATE_TEST_SUITE_P(Thick, FreeSphericalShell,
 
 // h/R = 1e-4 with the consistent mass: with the lumped one (the default), under-resolved
 // mesh-scale membrane modes fall near 7.14 kHz, below n = 4 (7.42 kHz), whatever the refinement.
+// On the irregular gmsh mesh the constant-strain triangle's hoop strain (through the facets'
+// tilt) mixes mesh-scale radial wrinkles into degrees 7-9 (0.4 % apart): n = 8 had 1 of 17 modes
+// at 0.99 purity. The curved membrane (a quadratic patch through the rest curvature) makes all
+// of them pure (README, "Validation"); on the geodesic sphere either membrane passes.
 INSTANTIATE_TEST_SUITE_P(Thin, FreeSphericalShell,
-                         ::testing::Values(SphereCase{"icosphere", true, 31, 1e-4, MassModel::consistent}), case_name);
-
-// Known failure, kept visible (run with --gtest_also_run_disabled_tests): the same thin shell on
-// the irregular gmsh mesh, where degrees 7-9 (0.4 % apart) mix below 0.99 purity.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Thin, FreeSphericalShell,
-                         ::testing::Values(SphereCase{"gmsh", false, 19000, 1e-4, MassModel::consistent}), case_name);
+                         ::testing::Values(SphereCase{"icosphere", true, 31, 1e-4, MassModel::consistent},
+                                           SphereCase{"gmsh_curved", false, 19000, 1e-4, MassModel::consistent,
+                                                      MembraneModel::curved}),
+                         case_name);
 
 TEST(FreePlate, SquarePlateFirstFiveElasticModes) {
   const PlateCheck p = check_square_plate(6000);

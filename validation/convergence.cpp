@@ -10,7 +10,8 @@
 
 namespace shellsound {
 
-ConvergenceStudy run_can_convergence(const std::vector<double>& edge_lengths, int modes, double junction_refinement) {
+ConvergenceStudy run_can_convergence(const std::vector<double>& edge_lengths, int modes, double junction_refinement,
+                                     MembraneModel membrane) {
   ConvergenceStudy study;
   study.modes = modes;
   Material steel = load_material("steel");
@@ -24,6 +25,7 @@ ConvergenceStudy run_can_convergence(const std::vector<double>& edge_lengths, in
     ShellModesOptions opt;
     opt.solve.num_modes = modes;
     opt.solve.progress = false;
+    opt.membrane = membrane;
     const double t0 = wall_seconds();
     const ModalModel model = compute_shell_modes(can, steel, false, opt);
     ConvergenceLevel level;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "modal/shell_energy.h"
+
 namespace shellsound {
 
 struct ConvergenceLevel {
@@ -31,7 +33,8 @@ struct ConvergenceStudy {
 // edge_lengths: decreasing, each half the previous (e.g. 0.008, 0.004, 0.002).
 // junction_refinement: MeshSize's grading at the welded bottom edge (1 = uniform mesh).
 ConvergenceStudy run_can_convergence(const std::vector<double>& edge_lengths, int modes,
-                                     double junction_refinement = 0.25);
+                                     double junction_refinement = 0.25,
+                                     MembraneModel membrane = MembraneModel::cst);
 std::string convergence_markdown(const ConvergenceStudy& s);
 std::string convergence_csv(const ConvergenceStudy& s);
 
