@@ -69,8 +69,9 @@ std::string to_string(BendingModel b);
 
 enum class MembraneModel { cst, smoothed, curved };
 // The curved membrane treats an edge whose rest dihedral angle (between its two faces' normals)
-// exceeds this as a crease: 30° is well above a smooth surface's facet angles at any mesh the
-// modes resolve (a 320-triangle icosphere has 20°) and well below a designed fold (the can: 90°).
+// exceeds this as a crease: 30° is above a smooth surface's facet angles on any mesh that
+// resolves modes (an 80-triangle icosphere has 18–22°, a 320-triangle one 7–11°) and well below a
+// designed fold (the can's bottom edge: 90°).
 constexpr double kCreaseAngle = 30.0 * 3.14159265358979323846 / 180.0;
 MembraneModel parse_membrane_model(const std::string& s);  // "cst" | "smoothed" | "curved" ("" reads as cst)
 std::string to_string(MembraneModel m);

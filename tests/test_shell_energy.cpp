@@ -257,6 +257,24 @@ TEST(ShellMembrane, CurvedIsTheConstantStrainTriangleOnFlatParts) {
 // measures the hoop strain through the facets' tilt, with an error of first order in h|∇w|
 // that varies from vertex to vertex: the mesh-scale forcing that mixed wrinkles into the thin
 // sphere's modes. The curved patch's error is ten times smaller and falls with the mesh size.
+// A crease stays a fold: two flat halves joined at 90° (above kCreaseAngle) have
+// split vertex normals at the fold line, so no edge node is lifted and the curved membrane is
+// the constant-strain triangle there too. (With the normals averaged across the fold, the edges
+// leaving it would carry sagittas of about a tenth of their length.)
+TEST(ShellMembrane, CurvedKeepsACreaseAFold) {
+  const double L = 0.1;
+  TriMesh mesh = perturbed_grid(6, L, 0, 0, 12);
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const double x = mesh.vertices(v, 0);
+    mesh.vertices(v, 0) = std::min(x, L / 2);
+    mesh.vertices(v, 2) = std::max(0.0, x - L / 2);
+  }
+  const ShellEnergy cst(mesh, steel_1mm(), BendingModel::midedge, MembraneModel::cst);
+  const ShellEnergy curved(mesh, steel_1mm(), BendingModel::midedge, MembraneModel::curved);
+  const Eigen::VectorXd q = random_state(cst, 2e-3, 0.05, 13);
+  EXPECT_NEAR(curved.membrane_energy(q) / cst.membrane_energy(q), 1.0, 1e-13);
+}
+
 double radial_force_error(const TriMesh& mesh, double R, MembraneModel model) {
   Material mat = steel_1mm();
   mat.thickness = 1e-5;  // bending ~ (h/ℓ)² ~ 1e-5 of the membrane's force: negligible
