@@ -5,6 +5,8 @@
 #include "modal/modal_model.h"
 #include "modal/shell_energy.h"
 
+#include <string>
+
 namespace shellsound {
 
 struct ShellModesOptions {
@@ -19,6 +21,14 @@ struct ShellModesReport {
   double assembly_seconds = 0;
   int unknowns = 0;
 };
+
+// Empty, or a warning for curved shells so thin for their curvature (thickness × the
+// area-weighted rms over the edges of the curvature across them ≤ 1.2e-3) that the constant-strain membrane or the
+// lumped mass is known to fail the sphere checks (README, "Validation": spheres at h/R = 1e-3
+// and 1e-4; the curved membrane with the consistent mass passes both on 20k triangles); flat
+// shells (curvature × bounding-box diagonal < 1e-2) never get it.
+// compute_shell_modes logs it.
+std::string very_thin_shell_warning(const TriMesh& mesh, const Material& material, const ShellModesOptions& options);
 
 // `closed` is recorded in the model (from the mesh check). Material thickness must be set.
 ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bool closed,

@@ -13,5 +13,11 @@ foreach(src ${SHELLSOUND_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     SHELLSOUND_BINARY="$<TARGET_FILE:shellsound>" SHELLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} shellsound)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # The thin spheres' checks take 5-7 min alone and were seen at 15 min on a machine running
+  # other solves beside the suite; the limit is for hangs, not for speed.
+  set(timeout 900)
+  if(name STREQUAL "test_shell_modes")
+    set(timeout 2400)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
 endforeach()

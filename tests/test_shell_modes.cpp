@@ -123,6 +123,26 @@ TEST(ShellModes, FrequenciesScaleWithSqrtEOverRho) {
   for (int i = 0; i < 8; ++i) EXPECT_NEAR(scaled.frequency_hz(i) / base.frequency_hz(i), 2.0, 1e-8);
 }
 
+// The very-thin warning: curved shells whose thickness × curvature is at most 1.2e-3 with the
+// CST or the lumped mass (the settings the spheres at h/R = 1e-3 and 1e-4 fail with), not the
+// validated thin settings, not a 1 mm sphere, not a thin flat plate, not the default can.
+TEST(ShellModes, WarnsAboutVeryThinCurvedShellsOnly) {
+  const TriMesh sphere = make_icosphere(0.1, 3);
+  ShellModesOptions defaults, thin_settings, curved_lumped;
+  thin_settings.membrane = curved_lumped.membrane = MembraneModel::curved;
+  thin_settings.mass = MassModel::consistent;
+  const std::string warning = very_thin_shell_warning(sphere, steel(1e-5), defaults);
+  EXPECT_NE(warning.find("--membrane curved --mass consistent"), std::string::npos) << warning;
+  EXPECT_NE(very_thin_shell_warning(sphere, steel(1e-4), defaults), "");
+  EXPECT_NE(very_thin_shell_warning(sphere, steel(1e-5), curved_lumped), "");
+  EXPECT_EQ(very_thin_shell_warning(sphere, steel(1e-5), thin_settings), "");
+  EXPECT_EQ(very_thin_shell_warning(sphere, steel(1e-3), defaults), "");
+  MeshSize size;
+  size.triangles = 2000;
+  EXPECT_EQ(very_thin_shell_warning(make_plate(0.2, 0.2, size), steel(1e-5), defaults), "");
+  EXPECT_EQ(very_thin_shell_warning(make_can(0.08, 0.2, size), steel(5e-4), defaults), "");
+}
+
 TEST(ShellModes, DisconnectedBodyHasSixRigidModesPerPiece) {
   TriMesh a = make_icosphere(0.05, 2), b = make_icosphere(0.05, 2);
   TriMesh both;
