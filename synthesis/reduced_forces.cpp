@@ -135,7 +135,8 @@ void require_midedge_shell(const ModalModel& model) {
   if (!model.membrane_model.empty() && model.membrane_model != "cst")
     throw InputError("modal model with membrane model '" + model.membrane_model +
                          "': the reduced nonlinear forces implement the constant-strain (cst) membrane only",
-                     "recompute the modes without --membrane (cst, the default), or synthesize linearly");
+                     "recompute the modes without --membrane (cst, the default), or synthesize linearly "
+                     "(in a scene: \"effects\": {\"nonlinear\": \"off\"})");
   const EdgeTopology topo = build_edge_topology(model.mesh);
   if (model.edge_angles.rows() != model.num_modes() || model.edge_angles.cols() != Eigen::Index(topo.edges.size()))
     throw InputError("modal model: /modes/edge_angles is [" + std::to_string(model.edge_angles.rows()) + ", " +
