@@ -262,6 +262,9 @@ void ShellEnergy::curved_patch_tangents(int t, const std::vector<S>& local, Vec3
   Vec3<S> lift[3], e[3];  // δ_k d_k; the edges
   for (int k = 0; k < 3; ++k) {
     e[k] = x[(k + 2) % 3] - x[(k + 1) % 3];
+    // The mean-normal director, midedge_director's m (φ = 0, no rest offset), written out: its
+    // rotation by a zero angle cost 15 % of the curved model's assembly. A crease's node rises
+    // along this face's normal.
     Vec3<S> d = n;
     if (r.flap[k] >= 0 && !r.crease[k]) {
       const Vec3<S> q = position(r.flap[k], 9 + 3 * k);

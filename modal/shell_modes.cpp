@@ -43,9 +43,10 @@ double rms_edge_curvature(const TriMesh& mesh, const EdgeTopology& topo) {
 
 }  // namespace
 
-std::string very_thin_shell_warning(const TriMesh& mesh, const Material& material, const ShellModesOptions& options) {
+std::string very_thin_shell_warning(const TriMesh& mesh, const EdgeTopology& topology, const Material& material,
+                                    const ShellModesOptions& options) {
   if (options.membrane == MembraneModel::curved && options.mass == MassModel::consistent) return "";
-  const double kappa = rms_edge_curvature(mesh, build_edge_topology(mesh));
+  const double kappa = rms_edge_curvature(mesh, topology);
   const double h_kappa = material.thickness * kappa;
   if (kappa * bounding_box_diagonal(mesh) < 1e-2 || h_kappa > 1.2e-3) return "";
   char text[512];
@@ -61,7 +62,8 @@ ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bo
                                const ShellModesOptions& options, ShellModesReport* report) {
   const double t0 = wall_seconds();
   const ShellEnergy energy(mesh, material, options.bending, options.membrane);
-  if (const std::string warning = very_thin_shell_warning(mesh, material, options); !warning.empty())
+  if (const std::string warning = very_thin_shell_warning(mesh, energy.topology(), material, options);
+      !warning.empty())
     spdlog::warn("{}", warning);
   const Eigen::SparseMatrix<double> K = energy.rest_stiffness();
   const Eigen::SparseMatrix<double> m = energy.mass_matrix(options.mass);

@@ -27,8 +27,9 @@ struct ShellModesReport {
 // lumped mass is known to fail the sphere checks (README, "Validation": spheres at h/R = 1e-3
 // and 1e-4; the curved membrane with the consistent mass passes both on 20k triangles); flat
 // shells (curvature × bounding-box diagonal < 1e-2) never get it.
-// compute_shell_modes logs it.
-std::string very_thin_shell_warning(const TriMesh& mesh, const Material& material, const ShellModesOptions& options);
+// compute_shell_modes logs it (topology = build_edge_topology(mesh)).
+std::string very_thin_shell_warning(const TriMesh& mesh, const EdgeTopology& topology, const Material& material,
+                                    const ShellModesOptions& options);
 
 // `closed` is recorded in the model (from the mesh check). Material thickness must be set.
 ModalModel compute_shell_modes(const TriMesh& mesh, const Material& material, bool closed,

@@ -8,6 +8,7 @@
 
 #include "meshes/generators.h"
 #include "modal/shell_energy.h"
+#include "validation/shell_references.h"
 
 namespace shellsound {
 namespace {
@@ -250,13 +251,6 @@ TEST(ShellMembrane, CurvedIsTheConstantStrainTriangleOnFlatParts) {
   EXPECT_NEAR(curved.membrane_energy(q) / cst.membrane_energy(q), 1.0, 1e-13);
 }
 
-// The radial membrane force of a smooth radial field w = ε P_2(cos θ) on a free sphere: the
-// linear membrane strain of a purely radial displacement is (w/R) I, so the radial force on
-// vertex v is 2Eh/((1-ν)R²) ∫φ_v w dA ≈ 2Eh/((1-ν)R²) w_v A_v (A_v: a third of its triangles'
-// areas), with no derivatives of w. On an irregular gmsh mesh the constant-strain triangle
-// measures the hoop strain through the facets' tilt, with an error of first order in h|∇w|
-// that varies from vertex to vertex: the mesh-scale forcing that mixed wrinkles into the thin
-// sphere's modes. The curved patch's error is ten times smaller and falls with the mesh size.
 // A crease stays a fold: two flat halves joined at 90° (above kCreaseAngle) have
 // split vertex normals at the fold line, so no edge node is lifted and the curved membrane is
 // the constant-strain triangle there too. (With the normals averaged across the fold, the edges
@@ -275,16 +269,18 @@ TEST(ShellMembrane, CurvedKeepsACreaseAFold) {
   EXPECT_NEAR(curved.membrane_energy(q) / cst.membrane_energy(q), 1.0, 1e-13);
 }
 
+// The radial membrane force of a smooth radial field w = ε P_2(cos θ) on a free sphere: the
+// linear membrane strain of a purely radial displacement is (w/R) I, so the radial force on
+// vertex v is 2Eh/((1-ν)R²) ∫φ_v w dA ≈ 2Eh/((1-ν)R²) w_v A_v (A_v: a third of its triangles'
+// areas), with no derivatives of w. On an irregular gmsh mesh the constant-strain triangle
+// measures the hoop strain through the facets' tilt, with an error of first order in h|∇w|
+// that varies from vertex to vertex: the mesh-scale forcing that mixed wrinkles into the thin
+// sphere's modes. The curved patch's error is ten times smaller and falls with the mesh size.
 double radial_force_error(const TriMesh& mesh, double R, MembraneModel model) {
   Material mat = steel_1mm();
   mat.thickness = 1e-5;  // bending ~ (h/ℓ)² ~ 1e-5 of the membrane's force: negligible
   const int nv = mesh.num_vertices();
-  std::vector<double> vertex_area(nv, 0.0);
-  for (int t = 0; t < mesh.num_triangles(); ++t) {
-    const Eigen::Vector3d a = mesh.vertices.row(mesh.triangles(t, 0)), b = mesh.vertices.row(mesh.triangles(t, 1)),
-                          c = mesh.vertices.row(mesh.triangles(t, 2));
-    for (int i = 0; i < 3; ++i) vertex_area[mesh.triangles(t, i)] += (b - a).cross(c - a).norm() / 6.0;
-  }
+  const Eigen::VectorXd vertex_area = vertex_areas(mesh);
   const ShellEnergy W(mesh, mat, BendingModel::midedge, model);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(W.num_dofs()), w(nv);
   for (int v = 0; v < nv; ++v) {

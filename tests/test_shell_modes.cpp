@@ -128,19 +128,24 @@ TEST(ShellModes, FrequenciesScaleWithSqrtEOverRho) {
 // validated thin settings, not a 1 mm sphere, not a thin flat plate, not the default can.
 TEST(ShellModes, WarnsAboutVeryThinCurvedShellsOnly) {
   const TriMesh sphere = make_icosphere(0.1, 3);
+  const EdgeTopology topology = build_edge_topology(sphere);
+  auto warning_for = [](const TriMesh& mesh, const EdgeTopology& topo, double thickness, const ShellModesOptions& o) {
+    return very_thin_shell_warning(mesh, topo, steel(thickness), o);
+  };
   ShellModesOptions defaults, thin_settings, curved_lumped;
   thin_settings.membrane = curved_lumped.membrane = MembraneModel::curved;
   thin_settings.mass = MassModel::consistent;
-  const std::string warning = very_thin_shell_warning(sphere, steel(1e-5), defaults);
+  const std::string warning = warning_for(sphere, topology, 1e-5, defaults);
   EXPECT_NE(warning.find("--membrane curved --mass consistent"), std::string::npos) << warning;
-  EXPECT_NE(very_thin_shell_warning(sphere, steel(1e-4), defaults), "");
-  EXPECT_NE(very_thin_shell_warning(sphere, steel(1e-5), curved_lumped), "");
-  EXPECT_EQ(very_thin_shell_warning(sphere, steel(1e-5), thin_settings), "");
-  EXPECT_EQ(very_thin_shell_warning(sphere, steel(1e-3), defaults), "");
+  EXPECT_NE(warning_for(sphere, topology, 1e-4, defaults), "");
+  EXPECT_NE(warning_for(sphere, topology, 1e-5, curved_lumped), "");
+  EXPECT_EQ(warning_for(sphere, topology, 1e-5, thin_settings), "");
+  EXPECT_EQ(warning_for(sphere, topology, 1e-3, defaults), "");
   MeshSize size;
   size.triangles = 2000;
-  EXPECT_EQ(very_thin_shell_warning(make_plate(0.2, 0.2, size), steel(1e-5), defaults), "");
-  EXPECT_EQ(very_thin_shell_warning(make_can(0.08, 0.2, size), steel(5e-4), defaults), "");
+  const TriMesh plate = make_plate(0.2, 0.2, size), can = make_can(0.08, 0.2, size);
+  EXPECT_EQ(warning_for(plate, build_edge_topology(plate), 1e-5, defaults), "");
+  EXPECT_EQ(warning_for(can, build_edge_topology(can), 5e-4, defaults), "");
 }
 
 TEST(ShellModes, DisconnectedBodyHasSixRigidModesPerPiece) {
