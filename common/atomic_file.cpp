@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "common/error.h"
 
@@ -44,6 +45,16 @@ void write_atomically(const std::string& path, const std::function<void(const st
     fs::remove(tmp, ec);
     throw;
   }
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError(path + ": cannot open for writing", "choose a writable directory");
+    out.write(text.data(), std::streamsize(text.size()));
+    out.close();
+    if (!out) throw InputError(path + ": writing failed", "free disk space, or choose a writable directory");
+  });
 }
 
 }  // namespace shellsound

@@ -13,4 +13,8 @@ void require_writable_output(const std::string& path);
 // rethrows, leaving `path` as it was.
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
 
+// The project's one text writer: `text` byte for byte to `path`, atomically. Throws InputError
+// naming the path when the file cannot be written (a full disk, a missing permission).
+void write_text_atomically(const std::string& path, const std::string& text);
+
 }  // namespace shellsound

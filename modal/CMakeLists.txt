@@ -4,12 +4,13 @@
 # Two targets, so that deal.II stays inside the sources that solve PDEs (DESIGN.md), as in
 # acoustics/CMakeLists.txt:
 #   shellsound_modal      everything else; public headers speak Eigen and the standard library
-#   shellsound_modal_fem  the *_dealii.cpp sources (solid elasticity on tetrahedra); same rule for
-#                         headers (modal/solid_modes.h)
+#   shellsound_modal_fem  the *_dealii.cpp sources (solid elasticity on tetrahedra), and
+#                         object_modes.cpp, which computes shells and solids alike; same rule for
+#                         headers (modal/solid_modes.h, modal/object_modes.h)
 file(GLOB SHELLSOUND_MODAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(SHELLSOUND_MODAL_FEM_SOURCES ${SHELLSOUND_MODAL_SOURCES})
-list(FILTER SHELLSOUND_MODAL_SOURCES EXCLUDE REGEX ".*/[a-z_]*_dealii\\.cpp$")
-list(FILTER SHELLSOUND_MODAL_FEM_SOURCES INCLUDE REGEX ".*/[a-z_]*_dealii\\.cpp$")
+list(FILTER SHELLSOUND_MODAL_SOURCES EXCLUDE REGEX ".*/([a-z_]*_dealii|object_modes)\\.cpp$")
+list(FILTER SHELLSOUND_MODAL_FEM_SOURCES INCLUDE REGEX ".*/([a-z_]*_dealii|object_modes)\\.cpp$")
 
 add_library(shellsound_modal ${SHELLSOUND_MODAL_SOURCES})
 target_include_directories(shellsound_modal SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})

@@ -22,15 +22,6 @@ std::string mode_file_name(int i) {
   return buf;
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw InputError("cannot write " + path, "check free disk space and permissions");
-  });
-}
-
 std::string mode_vtu(const ModalModel& m, int i) {
   const TriMesh& mesh = m.mesh;
   const RowMatrixX3d& phi = m.shapes[size_t(i)];

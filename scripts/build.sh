@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# Configures and builds the Release tree in build/ (after scripts/setup.sh).
+# Configures the Release tree in build/ (tests and benchmarks enabled) and builds it, after
+# scripts/setup.sh: everything, or only the targets named (scripts/demo.sh builds `shellsound`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CCACHE_NOHASHDIR=1
+# Paths relative to the checkout, so that clones at other paths share ccache's results.
+export CCACHE_BASEDIR="$PWD"
 [ -f build/CMakeCache.txt ] || cmake --preset release >/dev/null
-cmake --build build -j"$(nproc)"
+if (($#)); then
+  cmake --build build -j"$(nproc)" --target "$@"
+else
+  cmake --build build -j"$(nproc)"
+fi

@@ -14,7 +14,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libssl-dev   # libssl: SHA-256 of modal models
   openmpi-bin                                    # mpirun -np N shellsound transfer ...
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-scipy python3-h5py       # the README's h5py examples and the reference checks
+  python3-numpy python3-scipy python3-h5py       # docs/file-formats.md h5py examples and the reference checks
+  python3-jsonschema                             # the example scenes against docs/scene.schema.json (a test)
 )
 missing=()
 for p in "${packages[@]}"; do

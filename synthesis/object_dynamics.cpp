@@ -1,7 +1,7 @@
 #include "synthesis/object_dynamics.h"
 
 #include "common/error.h"
-#include "synthesis/modal_derivatives.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
 
 namespace shellsound {
 
@@ -59,7 +59,7 @@ void attach_nonlinear_remainder(const ModalModel& model, const CubatureRule& rul
   d.remainder_owner = remainder;
   d.nonlinear = true;
   // Augmentation columns: their own λ and Rayleigh damping, silent, no impulse, held
-  // quasi-statically (synthesis/nonlinear_synthesis.h).
+  // quasi-statically (synthesis/nonlinear/nonlinear_synthesis.h).
   const int r = basis.dimension();
   if (r > modes) {
     auto grow = [&](Eigen::VectorXd& v, const Eigen::VectorXd& tail) {

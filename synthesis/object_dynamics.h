@@ -12,8 +12,8 @@
 #include "modal/modal_model.h"
 #include "synthesis/listener_transfer.h"
 #include "synthesis/modal_synthesis.h"
-#include "synthesis/nonlinear_synthesis.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/nonlinear_synthesis.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 #include "synthesis/scene.h"
 
 namespace shellsound {
@@ -24,7 +24,7 @@ struct ObjectDynamicsOptions {
   bool radiation_damping = true;  // add the maps' d_rad,i
   const CubatureRule* cubature = nullptr;  // nonlinear synthesis with this rule (already checked against the model)
   // float32 rows by default: 3× faster at r = 200, C = 800, force within 1e-5 of float64
-  // (synthesis/reduced_forces.h, tests ReducedForces.Float32RowsStayCloseAndConsistent and
+  // (synthesis/nonlinear/reduced_forces.h, tests ReducedForces.Float32RowsStayCloseAndConsistent and
   // NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
   CubatureStorage cubature_storage = CubatureStorage::float32;
   AirProperties air;

@@ -141,13 +141,7 @@ void write_report_page(const std::string& html_path, const std::string& title, c
   page << "<script>" << kStatusScript << "</script>\n</body>\n</html>\n";
   const std::string html = page.str();
 
-  write_atomically(html_path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError("report page " + html_path + ": cannot open for writing", "choose a writable path");
-    out.write(html.data(), std::streamsize(html.size()));
-    out.close();
-    if (!out) throw InputError("report page " + html_path + ": writing failed (disk full?)", "free space or choose another path");
-  });
+  write_text_atomically(html_path, html);
 }
 
 }  // namespace shellsound

@@ -21,15 +21,13 @@
 #include "meshes/generators.h"
 #include "meshes/mesh_checks.h"
 #include "meshes/mesh_io.h"
-#include "meshes/tetrahedralize.h"
+#include "modal/object_modes.h"
 #include "modal/material.h"
-#include "modal/shell_modes.h"
-#include "modal/solid_modes.h"
 #include "synthesis/contact.h"
-#include "synthesis/cubature.h"
+#include "synthesis/nonlinear/cubature.h"
 #include "synthesis/drop_simulation.h"
 #include "synthesis/listener_transfer.h"
-#include "synthesis/modal_derivatives.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
 #include "synthesis/modal_synthesis.h"
 #include "synthesis/object_dynamics.h"
 
@@ -52,7 +50,7 @@ double estimate_modes_seconds(int triangles, int modes, bool solid) {
   const double t = 19.0 * std::pow(std::max(triangles, 500) / 20000.0, 1.15) * std::pow(std::max(modes, 10) / 50.0, 0.6);
   return solid ? 10 * t : t;
 }
-// Modal derivatives (synthesis/modal_derivatives.h): a factorization, then per derivative vector
+// Modal derivatives (synthesis/nonlinear/modal_derivatives.h): a factorization, then per derivative vector
 // four passes of the element kernel (its right-hand side) and one solve; default can (20k
 // triangles, 2026-12-15, load 1.2-2): 55 vectors in a few seconds, about 2 s + 0.07 s per vector.
 // The cubature stage computes them, and synthesis again (attach_nonlinear_remainder rebuilds the
@@ -83,12 +81,7 @@ void write_cached_mesh(const TriMesh& m, bool closed, const std::string& path) {
   put(m.vertices.data(), sizeof(double) * size_t(m.vertices.size()));
   put(m.triangles.data(), sizeof(int) * size_t(m.triangles.size()));
   bytes += sha256_hex(bytes);
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(bytes.data(), std::streamsize(bytes.size()));
-    f.close();
-    if (!f) throw InputError(path + ": cannot write", "free space in the cache directory");
-  });
+  write_text_atomically(path, bytes);  // the bytes as they are
 }
 
 TriMesh read_cached_mesh(const std::string& path, bool* closed) {
@@ -252,9 +245,7 @@ class Pipeline {
         load_v1_artifacts(o);
       } else {
         try {
-          o.material = load_material(s.material);
-          o.material.thickness = o.shell ? s.thickness : 0.0;
-          validate_material(o.material, o.shell);
+          o.material = object_material(s.material, s.thickness, o.shell);
         } catch (const InputError& e) {
           fail(o.where + "/material", e.problem(), e.fix());
         }
@@ -318,12 +309,12 @@ class Pipeline {
       o.closed = o.model->closed;
     } else {
       auto prepare = [&](TriMesh m, const std::string& source, bool apply_units) {
-        MeshCheckOptions check;
+        ObjectModesOptions check;
         check.source = source;
         if (apply_units && !s.mesh.units.empty()) check.units = parse_length_unit(s.mesh.units);
         if (!apply_units) check.units = LengthUnit::m;
         try {
-          const MeshReport rep = check_and_prepare_mesh(m, check);
+          const MeshReport rep = prepare_object_mesh(m, check);
           o.closed = rep.closed;
         } catch (const InputError& e) {
           fail(o.where + "/mesh", e.problem(), e.fix());
@@ -623,19 +614,13 @@ class Pipeline {
       solve.max_modes = o.mode_cap;
       solve.seed = seed_from_key(o.modes_key);
       spdlog::info("{}: modes below {:.0f} Hz (at most {})", s.name, o.band_top, o.mode_cap);
-      if (o.shell) {
-        ShellModesOptions opt;
-        opt.solve = solve;
-        // One piece: 6 rigid modes.
-        return std::make_shared<ModalModel>(compute_shell_modes(o.surface, o.material, o.closed, opt));
-      }
-      if (!o.closed) fail(o.where + "/kind", "a solid needs a closed surface", "close the mesh, or use kind \"shell\"");
-      TetMeshOptions to;
-      to.source = s.name;
-      const TetMesh tet = tetrahedralize(o.surface, to);
-      SolidModesOptions opt;
+      if (!o.shell && !o.closed)
+        fail(o.where + "/kind", "a solid needs a closed surface", "close the mesh, or use kind \"shell\"");
+      ObjectModesOptions opt;
+      opt.solid = !o.shell;
+      opt.source = s.name;
       opt.solve = solve;
-      return std::make_shared<ModalModel>(compute_solid_modes(tet, o.material, opt));
+      return std::make_shared<ModalModel>(compute_object_modes(o.surface, o.closed, o.material, opt));
     };
     std::function<void(const std::shared_ptr<ModalModel>&, const std::string&)> store =
         [](const std::shared_ptr<ModalModel>& m, const std::string& p) { write_modal_model(*m, p); };
@@ -740,12 +725,7 @@ class Pipeline {
       };
       std::function<void(const std::shared_ptr<DropResult>&, const std::string&)> store =
           [](const std::shared_ptr<DropResult>& r, const std::string& p) {
-            write_atomically(p, [&](const std::string& tmp) {
-              std::ofstream f(tmp);
-              f << drop_json(*r).dump();  // doubles round-trip exactly
-              f.close();
-              if (!f) throw InputError(p + ": cannot write", "free space in the cache directory");
-            });
+            write_text_atomically(p, drop_json(*r).dump());  // doubles round-trip exactly
           };
       const std::shared_ptr<DropResult> r = cache_.get<std::shared_ptr<DropResult>>(o.spec->name, "drop", key, "drop.json", load, compute, store);
       o.drop = *r;

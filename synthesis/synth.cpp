@@ -26,15 +26,6 @@ std::string stem_of(const std::string& wav) {
   return stem;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw InputError(path + ": cannot write", "choose a writable directory, or free space");
-  });
-}
-
 json plan_json(const Plan& p) {
   json steps = json::array();
   for (const auto& s : p.steps)
@@ -161,8 +152,8 @@ SynthOutput run_synth(const std::string& scene_path, const std::string& out_wav,
                   v.result.channels.size(), v.result.peak_pascal, v.result.channels.size() > 1 ? " (spectrogram: channel 1)" : "");
     entries.push_back({v.name, v.wav, png, caption});
   }
-  write_text(stem + ".report.json", report.dump(2) + "\n");
-  write_text(stem + ".report.md", md);
+  write_text_atomically(stem + ".report.json", report.dump(2) + "\n");
+  write_text_atomically(stem + ".report.md", md);
   write_report_page(stem + ".html", "shellsound: " + std::filesystem::path(scene_path).filename().string(), entries, md);
   for (const char* ext : {".report.json", ".report.md", ".html"}) out.files.push_back(stem + ext);
   return out;

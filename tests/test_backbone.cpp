@@ -12,9 +12,9 @@
 #include "common/log.h"
 #include "meshes/generators.h"
 #include "modal/shell_modes.h"
-#include "synthesis/modal_derivatives.h"
-#include "synthesis/nonlinear_synthesis.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
+#include "synthesis/nonlinear/nonlinear_synthesis.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 #include "validation/nonlinear_backbone.h"
 
 namespace shellsound {

@@ -16,7 +16,7 @@
 #include "common/h5.h"
 #include "modal/modal_model.h"
 #include "modal/vtu_writer.h"
-#include "synthesis/artifact_info.h"
+#include "cli/artifact_info.h"
 
 namespace fs = std::filesystem;
 using namespace shellsound;

@@ -9,11 +9,11 @@
 
 #include "common/error.h"
 #include "common/log.h"
-#include "synthesis/cubature.h"
-#include "synthesis/modal_derivatives.h"
+#include "synthesis/nonlinear/cubature.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
 #include "synthesis/object_dynamics.h"
 #include "synthesis/planner.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 #include "tests/small_can_modes.h"
 #include "tests/spectral_peak.h"
 
@@ -69,7 +69,7 @@ double reduced_fundamental(const ModalModel& m, const ModalImpulse& hit, const P
 
 // The planner's default basis on a hard hit (w/h = 1) of the 408-triangle can's wall, which excites
 // most of its 24 modes: the fundamental (peak over 0.05–0.14 s, damped, 44.1 kHz) within 0.5 % of
-// the full-order model's. The full order (synthesis/full_order_shell.h, the same initial velocity
+// the full-order model's. The full order (synthesis/nonlinear/full_order_shell.h, the same initial velocity
 // b.U·J in the full space, Rayleigh damping, 44.1 kHz steps) measured 221.330 Hz, −0.006 % of the
 // linear 221.344 Hz (2026-12-15, 468 s at load 5: too slow to rerun here). Measured on the reduced
 // side, exact remainder / cubature (planner settings, seed 1): derivatives of 4 +2.38 % / +2.45 %,

@@ -1,4 +1,4 @@
-// The reduced nonlinear integrator (synthesis/nonlinear_synthesis.h) on remainders with known
+// The reduced nonlinear integrator (synthesis/nonlinear/nonlinear_synthesis.h) on remainders with known
 // behaviour: none (it must reproduce linear synthesis), a hardening quartic potential (energy
 // conservation, pitch glide), and one too stiff for the step (the guard).
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 
 #include "common/error.h"
 #include "synthesis/modal_synthesis.h"
-#include "synthesis/nonlinear_synthesis.h"
+#include "synthesis/nonlinear/nonlinear_synthesis.h"
 #include "tests/spectral_peak.h"
 
 using namespace shellsound;

@@ -1,4 +1,4 @@
-// Reduced nonlinear remainder (synthesis/reduced_forces.h): the hand-differentiated element
+// Reduced nonlinear remainder (synthesis/nonlinear/reduced_forces.h): the hand-differentiated element
 // kernel against ShellEnergy's forward-mode energy and gradient; force = ∇V by finite
 // differences; second-order vanishing at q = 0 (slope 2 of |force| and 3 of V in log-log);
 // the exact remainder equals the cubature remainder with the rule {all elements, weight 1}.
@@ -13,8 +13,8 @@
 #include "meshes/generators.h"
 #include "modal/shell_energy.h"
 #include "modal/shell_modes.h"
-#include "synthesis/reduced_forces.h"
-#include "synthesis/remainder_kernel.h"
+#include "synthesis/nonlinear/reduced_forces.h"
+#include "synthesis/nonlinear/remainder_kernel.h"
 #include "tests/small_can_modes.h"
 
 namespace shellsound {
@@ -267,7 +267,7 @@ TEST(ReducedForces, RefusesARuleForAnotherBasisOrOutOfRange) {
 namespace shellsound {
 namespace {
 
-// The modal derivatives' right-hand sides (synthesis/modal_derivatives.cpp) come from the
+// The modal derivatives' right-hand sides (synthesis/nonlinear/modal_derivatives.cpp) come from the
 // remainder kernel by symmetric differences, T(a, a) = [ρ(εa) + ρ(−εa)]/ε² and polarization; the
 // same T(φ_i, φ_j) = (∂K·φ_i)φ_j as the central difference of assembled Hessians, to 1e-8.
 // The kernels implement the constant-strain membrane: a model of another membrane is refused

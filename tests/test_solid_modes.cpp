@@ -16,7 +16,7 @@
 #include "meshes/tetrahedralize.h"
 #include "modal/modal_model.h"
 #include "modal/solid_modes.h"
-#include "synthesis/artifact_info.h"
+#include "cli/artifact_info.h"
 #include "validation/solid_validation.h"
 
 namespace fs = std::filesystem;

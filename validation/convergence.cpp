@@ -6,7 +6,7 @@
 
 #include "common/log.h"
 #include "meshes/generators.h"
-#include "modal/shell_modes.h"
+#include "modal/object_modes.h"
 
 namespace shellsound {
 
@@ -22,12 +22,13 @@ ConvergenceStudy run_can_convergence(const std::vector<double>& edge_lengths, in
     size.edge_length = h;
     size.junction_refinement = junction_refinement;
     const TriMesh can = make_can(0.08, 0.2, size);
-    ShellModesOptions opt;
+    ObjectModesOptions opt;
+    opt.source = "default can";
     opt.solve.num_modes = modes;
     opt.solve.progress = false;
-    opt.membrane = membrane;
+    opt.shell.membrane = membrane;
     const double t0 = wall_seconds();
-    const ModalModel model = compute_shell_modes(can, steel, false, opt);
+    const ModalModel model = compute_object_modes(can, false, steel, opt);
     ConvergenceLevel level;
     level.triangles = can.num_triangles();
     level.edge_length = h;

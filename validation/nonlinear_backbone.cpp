@@ -4,15 +4,15 @@
 
 #include "common/log.h"
 #include "meshes/generators.h"
-#include "modal/shell_modes.h"
+#include "modal/object_modes.h"
 
 #include <cstdio>
 #include <string>
 #include "modal/shell_energy.h"
-#include "synthesis/full_order_shell.h"
-#include "synthesis/modal_derivatives.h"
-#include "synthesis/nonlinear_synthesis.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/full_order_shell.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
+#include "synthesis/nonlinear/nonlinear_synthesis.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {
 namespace {
@@ -127,10 +127,11 @@ std::string run_backbone_report() {
   for (const Case& c : cases) {
     Material steel = load_material("steel");
     steel.thickness = c.thickness;
-    ShellModesOptions mo;
+    ObjectModesOptions mo;
+    mo.source = c.name;
     mo.solve.num_modes = 8;
     mo.solve.progress = false;
-    const ModalModel model = compute_shell_modes(c.mesh, steel, false, mo);
+    const ModalModel model = compute_object_modes(c.mesh, false, steel, mo);
     BackboneOptions full;
     full.deflections_over_h = {0.5, 1.0};
     const auto ref = backbone_study(model, full);

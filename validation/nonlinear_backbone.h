@@ -1,7 +1,7 @@
 #pragma once
 // Backbone curve: the frequency of a shell's fundamental against its amplitude, from the reduced
-// nonlinear model (synthesis/nonlinear_synthesis.h with the exact reduced remainder) and from the
-// full-order reference (synthesis/full_order_shell.h, the same shell energy in the full space).
+// nonlinear model (synthesis/nonlinear/nonlinear_synthesis.h with the exact reduced remainder) and from the
+// full-order reference (synthesis/nonlinear/full_order_shell.h, the same shell energy in the full space).
 // Both start from rest with the fundamental's velocity alone, undamped; the frequency is the mean
 // zero-crossing rate of the fundamental's coordinate (reduced: q_0; full: φ_0ᵀ M u) over the first
 // few periods.

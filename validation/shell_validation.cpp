@@ -6,7 +6,7 @@
 
 #include "common/log.h"
 #include "meshes/generators.h"
-#include "modal/shell_modes.h"
+#include "modal/object_modes.h"
 #include "validation/shell_references.h"
 
 namespace shellsound {
@@ -14,12 +14,13 @@ namespace {
 
 ModalModel solve(const TriMesh& mesh, const Material& mat, bool closed, EigenSolveOptions so,
                  MassModel mass = MassModel::lumped, MembraneModel membrane = MembraneModel::cst) {
-  ShellModesOptions opt;
+  ObjectModesOptions opt;
+  opt.source = "sphere or plate";
   opt.solve = so;
-  opt.mass = mass;
-  opt.membrane = membrane;
+  opt.shell.mass = mass;
+  opt.shell.membrane = membrane;
   opt.solve.progress = false;
-  return compute_shell_modes(mesh, mat, closed, opt);
+  return compute_object_modes(mesh, closed, mat, opt);
 }
 
 // The model's own mass matrix on the vertex coordinates, rebuilt from its mesh and material.

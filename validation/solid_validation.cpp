@@ -15,6 +15,7 @@
 #include "meshes/generators.h"
 #include "meshes/mesh_checks.h"
 #include "modal/eigen_solve.h"
+#include "modal/object_modes.h"
 #include "modal/solid_modes.h"
 
 namespace shellsound {
@@ -375,7 +376,7 @@ void match_family(const ModalModel& model, const std::vector<double>& captured, 
   }
 }
 
-void fill_common(SolidCheck* c, const ModalModel& model, const TetMesh& tet, const SolidModesReport& rep,
+void fill_common(SolidCheck* c, const ModalModel& model, const TetMesh& tet, const ObjectModesReport& rep,
                  double mesh_seconds, double solve_seconds) {
   c->tetrahedra = tet.tetrahedra.rows();
   c->unknowns = rep.unknowns;
@@ -391,33 +392,31 @@ void fill_common(SolidCheck* c, const ModalModel& model, const TetMesh& tet, con
 }
 
 struct Solved {
-  TetMesh tet;
   ModalModel model;
-  SolidModesReport report;
+  ObjectModesReport report;  // report.tetrahedra: the mesh
   double mesh_seconds = 0, solve_seconds = 0;
 };
 
+// The closed surface's solid through the one way to compute modes (modal/object_modes.h).
 Solved mesh_and_solve(const TriMesh& surface, double max_edge, int fe_degree, int modes, const Material& mat,
                       const std::string& name, int elements_through = 2) {
   Solved s;
-  double t0 = wall_seconds();
-  TetMeshOptions to;
-  to.max_edge_length = max_edge;
-  to.min_elements_through_thickness = elements_through;
-  to.source = name;
-  s.tet = tetrahedralize(surface, to);
-  s.mesh_seconds = wall_seconds() - t0;
-  t0 = wall_seconds();
-  SolidModesOptions so;
-  so.fe_degree = fe_degree;
-  so.solve.num_modes = modes;
-  so.solve.progress = false;
+  ObjectModesOptions o;
+  o.solid = true;
+  o.source = name;
+  o.fe_degree = fe_degree;
+  o.tetrahedra.max_edge_length = max_edge;
+  o.tetrahedra.min_elements_through_thickness = elements_through;
+  o.solve.num_modes = modes;
+  o.solve.progress = false;
   // The inertia count (one CHOLMOD simplicial LDLᵀ of K − λ_max M) costs about ten times the
   // supernodal factorization on 3-D P2 meshes (measured: 100 s against 9.5 s at 110k unknowns);
   // the studies identify every mode they use by shape instead.
-  so.solve.verify_count = false;
-  s.model = compute_solid_modes(s.tet, mat, so, &s.report);
-  s.solve_seconds = wall_seconds() - t0;
+  o.solve.verify_count = false;
+  const double t0 = wall_seconds();
+  s.model = compute_object_modes(surface, true, mat, o, &s.report);
+  s.mesh_seconds = s.report.mesh_seconds;
+  s.solve_seconds = wall_seconds() - t0 - s.mesh_seconds;
   return s;
 }
 
@@ -441,7 +440,7 @@ SolidCheck check_free_bar(const BarSpec& spec) {
   c.name = name;
   c.fe_degree = spec.fe_degree;
   c.spacing = spec.spacing;
-  fill_common(&c, s.model, s.tet, s.report, s.mesh_seconds, s.solve_seconds);
+  fill_common(&c, s.model, s.report.tetrahedra, s.report, s.mesh_seconds, s.solve_seconds);
   double volume = 0;
   const Eigen::VectorXd w = vertex_weights(s.model, &volume);
   for (const std::string family : {"bending", "axial", "torsion"}) {
@@ -463,11 +462,11 @@ SolidCheck check_free_sphere_solid(const SphereSpec& spec) {
   MeshSize size;
   size.edge_length = spec.edge;
   TriMesh surface = make_sphere(spec.radius, size);
-  MeshCheckOptions check;
-  check.require_closed = true;
+  ObjectModesOptions check;
+  check.solid = true;
   check.units = LengthUnit::m;
   check.source = "sphere";
-  check_and_prepare_mesh(surface, check);
+  prepare_object_mesh(surface, check);
   const Solved s = mesh_and_solve(surface, spec.edge, spec.fe_degree, spec.modes, mat, "sphere");
   SolidCheck c;
   char name[160];
@@ -476,7 +475,7 @@ SolidCheck check_free_sphere_solid(const SphereSpec& spec) {
   c.name = name;
   c.fe_degree = spec.fe_degree;
   c.spacing = spec.edge;
-  fill_common(&c, s.model, s.tet, s.report, s.mesh_seconds, s.solve_seconds);
+  fill_common(&c, s.model, s.report.tetrahedra, s.report, s.mesh_seconds, s.solve_seconds);
   double volume = 0;
   const Eigen::VectorXd w = vertex_weights(s.model, &volume);
   const Eigen::Vector3d centre = 0.5 * (s.model.mesh.vertices.colwise().minCoeff() + s.model.mesh.vertices.colwise().maxCoeff()).transpose();
@@ -505,7 +504,7 @@ std::vector<ConvergenceRow> bar_bending_convergence(const BarSpec& spec, const s
     const Eigen::MatrixXd B = bar_fields(s.model.mesh.vertices, spec.length, "bending");
     ConvergenceRow row;
     row.spacing = sp;
-    row.tetrahedra = s.tet.tetrahedra.rows();
+    row.tetrahedra = s.report.tetrahedra.tetrahedra.rows();
     row.unknowns = s.report.unknowns;
     for (int i = 0; i < s.model.num_modes(); ++i)
       if (captured_fraction(s.model.shapes[size_t(i)], w, B) >= kIdentifyFraction) {

@@ -1,5 +1,5 @@
 // The remainder's element kernel for eight elements at once, one per lane of an AVX-512 register
-// (synthesis/remainder_kernel.h instantiated with an 8-lane double pack). Called only on CPUs
+// (synthesis/nonlinear/remainder_kernel.h instantiated with an 8-lane double pack). Called only on CPUs
 // that have AVX-512F (reduced_forces.cpp checks); the rest of the build targets baseline x86-64.
 // The standard and project headers are included before the target pragma, so only the code of
 // this file, all of it internal but packed_element_remainder, is compiled for AVX-512.
@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512dq,fma")
@@ -85,7 +85,7 @@ inline void sincos_s(Pack x, Pack& s, Pack& c) {
 }  // namespace
 }  // namespace shellsound
 
-#include "synthesis/remainder_kernel.h"
+#include "synthesis/nonlinear/remainder_kernel.h"
 
 namespace shellsound {
 

@@ -10,7 +10,7 @@
 // K and M on their span, so the augmented basis keeps Uᵀ K U diagonal and Uᵀ M U = I and every
 // column stays an exact oscillator of the synthesizer.
 #include "modal/modal_model.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {
 

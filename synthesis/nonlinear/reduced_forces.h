@@ -117,12 +117,12 @@ class ShellRemainderKernel {
 // u = U q (all dofs), every element's kernel, then force = Uᵀ g.
 std::unique_ptr<ReducedRemainder> make_exact_remainder(const ModalModel& model, const ReducedBasis& basis);
 
-// The cubature rule of a *.cubature.h5 file (synthesis/cubature.h reads and writes it).
+// The cubature rule of a *.cubature.h5 file (synthesis/nonlinear/cubature.h reads and writes it).
 struct CubatureRule {
   std::vector<int> elements;   // element indices (ShellEnergy numbering: triangles first)
   std::vector<double> weights; // w_e >= 0
   int num_modes = 0;           // r of the basis it was trained for (modes + augmentation vectors)
-  int derivative_source_modes = 0;  // > 0: the basis is modes + their modal derivatives (synthesis/modal_derivatives.h)
+  int derivative_source_modes = 0;  // > 0: the basis is modes + their modal derivatives (synthesis/nonlinear/modal_derivatives.h)
   std::vector<int> mode_index; // the basis columns' modes (as ReducedBasis::mode_index)
   // Errors (formulas.md §6.4): on the training poses, on held-out poses at the training
   // magnitude and at twice it.
@@ -146,7 +146,7 @@ struct CubatureRule {
 // arithmetic too (16 lanes, no conversions; each point's sums are added into the force in double);
 // elsewhere the arithmetic stays double. The remainder force sums element forces that largely
 // cancel, which amplifies the rounding; storing each element's vertex rows relative to its first
-// vertex (synthesis/reduced_forces.cpp) cut that from 3.7e-5 to 2.8e-6 relative to the float64
+// vertex (synthesis/nonlinear/reduced_forces.cpp) cut that from 3.7e-5 to 2.8e-6 relative to the float64
 // force on the default can (r = 200). The tests bound it, also against the float64 potential's
 // gradient, far below the cubature error itself; the energy of a hard hit drifts as with float64
 // rows (test NonlinearShell.EnergyOverOneHundredThousandStepsExactAndCubature).
@@ -158,7 +158,7 @@ enum class CubatureStorage { float64, float32 };
 // to 64-byte lines on AVX-512) in one arena, in point order, and
 // the rest data (ShellElementRest, about 1.5 KB) in a parallel array. The points are ordered in
 // batches of eight interior elements (three flaps), whose rest data is also packed lane by lane
-// for the AVX-512 kernel (synthesis/remainder_kernel.h); boundary elements and the last few go
+// for the AVX-512 kernel (synthesis/nonlinear/remainder_kernel.h); boundary elements and the last few go
 // one by one. One pass streams the arena once: per batch, gather u_e = U_e q for its eight
 // points, one packed kernel call, scatter force += w U_eᵀ ρ while those rows are still in L2
 // (8 × 18 × 208 values: 120 KB in float32 at r = 200).

@@ -1,5 +1,5 @@
 // shellsound cubature obj.modes.h5 -o obj.cubature.h5 [--tolerance 0.05] [--max-points C] [--modes r]
-// Trains the optimized cubature of the reduced nonlinear remainder (synthesis/cubature.h) and
+// Trains the optimized cubature of the reduced nonlinear remainder (synthesis/nonlinear/cubature.h) and
 // prints its training history and held-out errors.
 #include <cstdio>
 #include <memory>
@@ -8,9 +8,9 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
-#include "synthesis/cli_commands.h"
-#include "synthesis/modal_derivatives.h"
-#include "synthesis/cubature.h"
+#include "cli/commands.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
+#include "synthesis/nonlinear/cubature.h"
 
 namespace shellsound {
 

@@ -3,7 +3,7 @@
 // training poses (§6.2), greedy selection with Lawson–Hanson NNLS (§6.3), the error metric
 // (§6.4), and the `*.cubature.h5` file (DESIGN.md, "Artifacts").
 //
-// What is trained is the remainder force of synthesis/reduced_forces.h,
+// What is trained is the remainder force of synthesis/nonlinear/reduced_forces.h,
 //   f(q) = Σ_e U_eᵀ (g_e(U_e q) − K_e U_e q) ≈ Σ_{e∈S} w_e U_eᵀ (...),  w_e ≥ 0,
 // so the linear part Λq stays exact whatever the cubature error.
 //
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "modal/modal_model.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {
 

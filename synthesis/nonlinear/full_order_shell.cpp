@@ -1,4 +1,4 @@
-#include "synthesis/full_order_shell.h"
+#include "synthesis/nonlinear/full_order_shell.h"
 
 #include <cmath>
 #include <string>

@@ -6,7 +6,7 @@
 //   mpirun -np 2 shellsound transfer can.modes.h5 -o can.ffat.h5
 //   shellsound info can.modes.h5
 #include "common/mpi_session.h"
-#include "synthesis/cli.h"
+#include "cli/cli.h"
 
 int main(int argc, char** argv) {
   shellsound::MpiSession mpi(&argc, &argv);

@@ -1,4 +1,4 @@
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 #include <immintrin.h>
 
@@ -14,7 +14,7 @@
 #include "modal/dual.h"
 #include "modal/midedge_director.h"
 #include "modal/shell_energy.h"
-#include "synthesis/remainder_kernel.h"
+#include "synthesis/nonlinear/remainder_kernel.h"
 
 namespace shellsound {
 
@@ -28,7 +28,7 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 
 
-// The rest setup's bending pass and the element kernels are in synthesis/remainder_kernel.h
+// The rest setup's bending pass and the element kernels are in synthesis/nonlinear/remainder_kernel.h
 // (bending_forward, bending_backward, element_remainder: one template for the scalar and the
 // packed kernel). Their reverse pass is written out by hand: forward-mode duals of 21 variables
 // cost about 20 times the energy (10 µs per element here), it costs about 3 times.
@@ -775,7 +775,7 @@ class CubatureRemainder final : public ReducedRemainder {
                              std::to_string(kernel.num_elements()) + " elements)",
                          "retrain it with `shellsound cubature` for this model");
     }
-    // Points in batch order (synthesis/remainder_kernel.h): batches_.order[i] is a rule index.
+    // Points in batch order (synthesis/nonlinear/remainder_kernel.h): batches_.order[i] is a rule index.
     batches_ = make_batches(kernel, rule.elements);
     std::vector<int> elements(rule.elements.size());  // points_[i]'s element
     for (size_t i = 0; i < batches_.order.size(); ++i) {

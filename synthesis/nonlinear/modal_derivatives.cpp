@@ -1,4 +1,4 @@
-#include "synthesis/modal_derivatives.h"
+#include "synthesis/nonlinear/modal_derivatives.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "common/log.h"
 #include "modal/shell_energy.h"
 #include "modal/sparse_factor.h"
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {
 ReducedBasis augment_with_modal_derivatives(const ModalModel& model, const ReducedBasis& basis,

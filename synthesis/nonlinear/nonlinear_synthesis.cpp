@@ -1,4 +1,4 @@
-#include "synthesis/nonlinear_synthesis.h"
+#include "synthesis/nonlinear/nonlinear_synthesis.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The per-element kernel of the reduced nonlinear remainder (synthesis/reduced_forces.h), written
+// The per-element kernel of the reduced nonlinear remainder (synthesis/nonlinear/reduced_forces.h), written
 // once as a template over its arithmetic type S: double for one element at a time
 // (reduced_forces.cpp), an 8-lane AVX-512 pack for eight elements at once
 // (remainder_kernel_avx512.cpp). Private to those two translation units.
@@ -14,7 +14,7 @@
 // unary −, sqrt_s(S) and sincos_s(S, S&, S&).
 #include <cmath>
 
-#include "synthesis/reduced_forces.h"
+#include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {
 namespace {

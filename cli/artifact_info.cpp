@@ -1,5 +1,5 @@
 #include "acoustics/ffat_map.h"
-#include "synthesis/artifact_info.h"
+#include "cli/artifact_info.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include "common/error.h"
 #include "common/h5.h"
 #include "modal/modal_model.h"
-#include "synthesis/cubature.h"
+#include "synthesis/nonlinear/cubature.h"
 
 namespace shellsound {
 

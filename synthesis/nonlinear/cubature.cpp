@@ -1,4 +1,4 @@
-#include "synthesis/cubature.h"
+#include "synthesis/nonlinear/cubature.h"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
