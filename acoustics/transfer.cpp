@@ -132,22 +132,13 @@ Radiator make_radiator(const TriMesh& surface) {
   std::vector<char> used(size_t(surface.num_vertices()), 0);
   for (int t = 0; t < surface.num_triangles(); ++t)
     for (int c = 0; c < 3; ++c) used[size_t(surface.triangles(t, c))] = 1;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(HUGE_VAL), hi = -lo;
-  int count = 0;
-  for (int v = 0; v < surface.num_vertices(); ++v)
-    if (used[size_t(v)]) {
-      lo = lo.cwiseMin(surface.vertices.row(v).transpose());
-      hi = hi.cwiseMax(surface.vertices.row(v).transpose());
-      ++count;
-    }
-  r.center = 0.5 * (lo + hi);
+  const BoundingSphere sphere = bounding_sphere(surface);
+  r.center = sphere.center;
+  r.bounding_radius = sphere.radius;
+  const int count = int(std::count(used.begin(), used.end(), char(1)));
   double mean = 0;
   for (int v = 0; v < surface.num_vertices(); ++v)
-    if (used[size_t(v)]) {
-      const double d = (surface.vertices.row(v).transpose() - r.center).norm();
-      r.bounding_radius = std::max(r.bounding_radius, d);
-      mean += d / count;
-    }
+    if (used[size_t(v)]) mean += (surface.vertices.row(v).transpose() - r.center).norm() / count;
   double spread = 0;
   for (int v = 0; v < surface.num_vertices(); ++v)
     if (used[size_t(v)]) spread = std::max(spread, std::abs((surface.vertices.row(v).transpose() - r.center).norm() - mean));

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <unordered_map>
 #include <vector>
@@ -110,6 +111,39 @@ std::vector<int> triangle_components(const TriMesh& m, int* count) {
   }
   *count = int(id.size());
   return comp;
+}
+
+namespace {
+std::vector<char> referenced_vertices(const TriMesh& mesh) {
+  std::vector<char> used(size_t(mesh.num_vertices()), 0);
+  for (int t = 0; t < mesh.num_triangles(); ++t)
+    for (int c = 0; c < 3; ++c) used[size_t(mesh.triangles(t, c))] = 1;
+  return used;
+}
+}  // namespace
+
+BoundingSphere bounding_sphere(const TriMesh& mesh) {
+  const std::vector<char> used = referenced_vertices(mesh);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(HUGE_VAL), hi = -lo;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (used[size_t(v)]) lo = lo.cwiseMin(mesh.vertices.row(v).transpose()), hi = hi.cwiseMax(mesh.vertices.row(v).transpose());
+  BoundingSphere s;
+  s.center = 0.5 * (lo + hi);
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (used[size_t(v)]) s.radius = std::max(s.radius, (mesh.vertices.row(v).transpose() - s.center).norm());
+  return s;
+}
+
+int nearest_vertex(const TriMesh& mesh, const Eigen::Vector3d& x) {
+  const std::vector<char> used = referenced_vertices(mesh);
+  int best = -1;
+  double best_d2 = HUGE_VAL;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (!used[size_t(v)]) continue;
+    const double d2 = (mesh.vertices.row(v).transpose() - x).squaredNorm();
+    if (d2 < best_d2) best_d2 = d2, best = v;
+  }
+  return best;
 }
 
 }  // namespace shellsound

@@ -44,4 +44,15 @@ double bounding_box_diagonal(const TriMesh& mesh);
 // their first triangles; *count receives how many there are.
 std::vector<int> triangle_components(const TriMesh& mesh, int* count);
 
+// The sphere about the centre of the referenced vertices' bounding box that holds them all: the
+// transfer's expansion centre and the sphere outside which its FFAT maps hold (docs/theory.md §2.2).
+struct BoundingSphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0;
+};
+BoundingSphere bounding_sphere(const TriMesh& mesh);
+
+// The referenced vertex nearest x (the first of equally near ones); -1 for a mesh without triangles.
+int nearest_vertex(const TriMesh& mesh, const Eigen::Vector3d& x);
+
 }  // namespace shellsound

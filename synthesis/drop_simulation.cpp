@@ -58,16 +58,6 @@ btMatrix3x3 to_bullet(const Eigen::Matrix3d& r) {
   return btMatrix3x3(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2));
 }
 
-int nearest_vertex(const TriMesh& mesh, const Eigen::Vector3d& x_body) {
-  int best = 0;
-  double best_d2 = std::numeric_limits<double>::infinity();
-  for (int v = 0; v < mesh.num_vertices(); ++v) {
-    const double d2 = (mesh.vertices.row(v).transpose() - x_body).squaredNorm();
-    if (d2 < best_d2) best_d2 = d2, best = v;
-  }
-  return best;
-}
-
 // One manifold point's impulse on the object during one step, before merging and dropping.
 struct RawContact {
   double time;                // start of the step

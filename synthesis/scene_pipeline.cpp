@@ -171,20 +171,6 @@ Eigen::Vector3d vertex_normal(const TriMesh& m, int v) {
   return n.norm() > 0 ? n.normalized() : Eigen::Vector3d(0, 0, 1);
 }
 
-int nearest_surface_vertex(const TriMesh& m, const Eigen::Vector3d& x) {
-  std::vector<char> used(size_t(m.num_vertices()), 0);
-  for (int t = 0; t < m.num_triangles(); ++t)
-    for (int c = 0; c < 3; ++c) used[size_t(m.triangles(t, c))] = 1;
-  int best = -1;
-  double best_d = 1e300;
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    if (!used[size_t(v)]) continue;
-    const double d = (Eigen::Vector3d(m.vertices.row(v)) - x).squaredNorm();
-    if (d < best_d) best_d = d, best = v;
-  }
-  return best;
-}
-
 json material_json(const Material& m) {
   return {{"E", m.youngs_modulus}, {"nu", m.poisson_ratio}, {"rho", m.density}, {"h", m.thickness},
           {"alpha", m.mass_damping}, {"beta", m.stiffness_damping}};
@@ -337,17 +323,10 @@ class Pipeline {
       // A mesh file is read and checked in place (its bytes are in the key); generated meshes are cached.
       o.surface = s.mesh.file.empty() ? cache_.get<TriMesh>(s.name, "mesh", o.mesh_key, "mesh.bin", load, compute, store) : compute();
     }
-    // The bounding sphere FFAT maps are valid outside (acoustics/transfer.cpp: bbox centre).
-    std::vector<char> used(size_t(o.surface.num_vertices()), 0);
-    for (int t = 0; t < o.surface.num_triangles(); ++t)
-      for (int c = 0; c < 3; ++c) used[size_t(o.surface.triangles(t, c))] = 1;
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-    for (int v = 0; v < o.surface.num_vertices(); ++v)
-      if (used[size_t(v)]) lo = lo.cwiseMin(Eigen::Vector3d(o.surface.vertices.row(v))), hi = hi.cwiseMax(Eigen::Vector3d(o.surface.vertices.row(v)));
-    o.center = 0.5 * (lo + hi);
-    o.bounding_radius = 0;
-    for (int v = 0; v < o.surface.num_vertices(); ++v)
-      if (used[size_t(v)]) o.bounding_radius = std::max(o.bounding_radius, (Eigen::Vector3d(o.surface.vertices.row(v)) - o.center).norm());
+    // The sphere FFAT maps are valid outside (the transfer's, meshes/tri_mesh.h).
+    const BoundingSphere sphere = bounding_sphere(o.surface);
+    o.center = sphere.center;
+    o.bounding_radius = sphere.radius;
   }
 
   // Generated objects: the listener against the exact shape's sphere, before any meshing.
@@ -744,10 +723,10 @@ class Pipeline {
       if (imp.object != o.spec->name) continue;
       ObjectState::Strike st;
       st.source = "impact " + std::to_string(j);
-      st.vertex = imp.has_position ? nearest_surface_vertex(model.mesh, imp.position)
+      st.vertex = imp.has_position ? nearest_vertex(model.mesh, imp.position)
                                    : (o.shell || o.spec->from_artifacts()
                                           ? imp.vertex
-                                          : nearest_surface_vertex(model.mesh, o.surface.vertices.row(imp.vertex)));
+                                          : nearest_vertex(model.mesh, o.surface.vertices.row(imp.vertex)));
       const Eigen::Vector3d dir = imp.has_direction ? imp.direction : Eigen::Vector3d(-vertex_normal(model.mesh, st.vertex));
       const bool ideal_default = o.spec->from_artifacts() && imp.speed == 0;
       const double h = o.shell ? model.material.thickness : 0.0;

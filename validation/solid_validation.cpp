@@ -11,6 +11,7 @@
 
 #include <sys/resource.h>
 
+#include "acoustics/spherical_functions.h"
 #include "common/log.h"
 #include "meshes/generators.h"
 #include "meshes/mesh_checks.h"
@@ -294,24 +295,15 @@ double captured_fraction(const RowMatrixX3d& phi, const Eigen::VectorXd& w, cons
   return fit.squaredNorm() / y.squaredNorm();
 }
 
-double legendre(int k, double x) {
-  double p0 = 1, p1 = x;
-  if (k == 0) return p0;
-  for (int n = 1; n < k; ++n) {
-    const double p2 = ((2 * n + 1) * x * p1 - n * p0) / (n + 1);
-    p0 = p1;
-    p1 = p2;
-  }
-  return p1;
-}
-
-// Bar fields along x ∈ [0, L], ξ = 2x/L − 1, Legendre P_0..P_K(ξ):
+// Bar fields along x ∈ [0, L], ξ = 2x/L − 1, Legendre P_0..P_K(ξ) (normalized, P̄_k^0 ∝ P_k, from
+// acoustics/spherical_functions.h; only their span matters to captured_fraction):
 //   bending across h: (0, 0, P_k);  axial: (P_k, 0, 0);  torsion: P_k (0, −z, y).
 Eigen::MatrixXd bar_fields(const RowMatrixX3d& X, double L, const std::string& family, int K = 12) {
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3 * X.rows(), K + 1);
-  for (Eigen::Index v = 0; v < X.rows(); ++v)
+  for (Eigen::Index v = 0; v < X.rows(); ++v) {
+    const std::vector<double> legendre = acoustics::normalized_legendre_table(K, 2 * X(v, 0) / L - 1);
     for (int k = 0; k <= K; ++k) {
-      const double p = legendre(k, 2 * X(v, 0) / L - 1);
+      const double p = legendre[size_t(k * (k + 1) / 2)];
       if (family == "bending") B(3 * v + 2, k) = p;
       else if (family == "axial") B(3 * v + 0, k) = p;
       else {
@@ -319,6 +311,7 @@ Eigen::MatrixXd bar_fields(const RowMatrixX3d& X, double L, const std::string& f
         B(3 * v + 2, k) = X(v, 1) * p;
       }
     }
+  }
   return B;
 }
 
