@@ -15,7 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SHELLSOUND_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SHELLSOUND_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
-# ccache and a fast linker keep rebuilds cheap (DESIGN.md, build notes).
+# ccache and a fast linker keep rebuilds cheap (docs/performance.md, "Build notes").
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
@@ -35,7 +35,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
-# The MPI build of HDF5, the one deal.II links (never also the serial one, DESIGN.md).
+# The MPI build of HDF5, the one deal.II links (never also the serial one, docs/performance.md, "Build notes").
 pkg_check_modules(HDF5_OMPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
 # MPI: started once in main (ZMUMPS is the OpenMPI build; `mpirun` spreads transfer's modes).
 find_package(MPI REQUIRED COMPONENTS C)

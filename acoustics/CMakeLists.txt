@@ -1,7 +1,7 @@
 # acoustics/: exterior Helmholtz + PML (deal.II), acoustic domain meshing (gmsh), sampling on
 # shells, the FFAT fit, the FFAT file and its evaluation, analytic radiators.
 #
-# Two targets, so that deal.II stays inside the sources that solve PDEs (DESIGN.md):
+# Two targets, so that deal.II stays inside the sources that solve PDEs (docs/performance.md, "Build notes"):
 #   shellsound_acoustics      everything else; public headers speak Eigen and the standard library
 #   shellsound_acoustics_fem  the *_dealii.cpp and *_zmumps.cpp sources (deal.II, ZMUMPS, MPI) and
 #                             transfer*.cpp, which drive them; same rule for headers
@@ -16,7 +16,7 @@ target_link_libraries(shellsound_acoustics PUBLIC shellsound_modal shellsound_me
 
 # deal.II: include directories and the imported library only. Its interface compile flags
 # (-g -O2 -funroll-all-loops ...) are deliberately not used (they doubled compile times and made
-# the binary ten times larger, DESIGN.md build notes).
+# the binary ten times larger, docs/performance.md, "Build notes").
 add_library(shellsound_acoustics_fem ${SHELLSOUND_ACOUSTICS_FEM_SOURCES})
 target_include_directories(shellsound_acoustics_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(shellsound_acoustics_fem PRIVATE BOOST_NO_AUTO_PTR)

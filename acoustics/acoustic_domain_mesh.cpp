@@ -153,7 +153,7 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
           "choose pml_inner_radius above " + num(plan.bounding_radius) +
               " m (a quarter wavelength more is a good start), or centre the spheres on the object");
   require(R_ext > R_pml, who + "outer_radius R_ext = " + num(R_ext) + " m is not larger than R_pml = " + num(R_pml) + " m",
-          "choose outer_radius > pml_inner_radius (a PML about λ/4..λ/2 thick, formulas.md §3.4)");
+          "choose outer_radius > pml_inner_radius (a PML about λ/4..λ/2 thick, docs/theory.md §3.4)");
 
   // Sizes (formulas for h in the header).
   plan.h_far = spec.wavelength * spec.element_order / spec.points_per_wavelength;

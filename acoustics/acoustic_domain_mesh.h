@@ -1,7 +1,7 @@
 #pragma once
 // The generic acoustic domain mesh: tetrahedra filling the air between ANY closed object surface
 // (or around an open one, a two-sided screen) and a sphere of radius R_ext, with a conforming
-// spherical interface at R_pml, so that the Helmholtz + PML solver (reference/formulas.md §3) sees
+// spherical interface at R_pml, so that the Helmholtz + PML solver (docs/theory.md §3) sees
 // the physical air (r < R_pml) and the PML shell (R_pml < r < R_ext) as two clean regions.
 //
 // The object's triangles are kept exactly as given (they become the domain's boundary faces one

@@ -22,7 +22,7 @@ void check(const SphereRadiator& s, const Medium& medium, double omega) {
 }
 
 // R_l(x) = h_l(x)/h_{l-1}(x) for l = 1..nmax: R_1 = 1/x - i (h_1 = h_0 (1/x - i)), and
-// R_{l+1} = (2l+1)/x - 1/R_l, the three-term recurrence divided by h_l (formulas.md §1.1,
+// R_{l+1} = (2l+1)/x - 1/R_l, the three-term recurrence divided by h_l (docs/theory.md §1.1,
 // stable forward). Entry 0 is unused.
 std::vector<std::complex<double>> hankel_ratios(int nmax, double x) {
   std::vector<std::complex<double>> r(size_t(nmax) + 1, 0.0);

@@ -1,5 +1,5 @@
 #pragma once
-// Exact exterior fields of spheres vibrating in one spherical harmonic (formulas.md §1.2–1.4,
+// Exact exterior fields of spheres vibrating in one spherical harmonic (docs/theory.md §1.2–1.4,
 // §2.3): ground truth for the transfer solver, the FFAT fit and the maps. Time convention e^{-iωt}.
 #include <Eigen/Core>
 #include <complex>
@@ -24,7 +24,7 @@ struct SphereRadiator {
 };
 
 // p(x) = ρω²U Y_n^m(θ,φ) h_n(kr) / (k h_n'(ka)), k = ω/c, r = |x - center|: the outgoing
-// solution with the Neumann data ∂p/∂r = ρω² u_n at r = a (formulas.md §0, §1.4 with V = -iωU).
+// solution with the Neumann data ∂p/∂r = ρω² u_n at r = a (docs/theory.md §0, §1.4 with V = -iωU).
 // The ratio h_n(kr)/h_n'(ka) is formed from the ratios R_l = h_l/h_{l-1} (§1.1), so it neither
 // overflows nor underflows for small ka and large n. Valid for r > 0 (the field is analytic
 // there; physically it is the field outside the sphere, r >= a).
@@ -34,7 +34,7 @@ std::complex<double> exact_pressure(const SphereRadiator& s, const Medium& mediu
 // u_n = U · Y_n^m in the direction of point_on_sphere - center.
 double normal_displacement(const SphereRadiator& s, const Eigen::Vector3d& point_on_sphere);
 
-// Exact FFAT coefficient Ψ_j(θ,φ), j = 1, 2, ... (formulas.md §2.3), about the sphere's centre:
+// Exact FFAT coefficient Ψ_j(θ,φ), j = 1, 2, ... (docs/theory.md §2.3), about the sphere's centre:
 //   Ψ_j = A (-i)^n i^{j-1} (n+j-1)! / ((j-1)! (n-j+1)! 2^{j-1}) Y_n^m(θ,φ),   j = 1..n+1,
 //   Ψ_j = 0 for j > n+1,   A = ρω²U / (k h_n'(ka)),
 // so that p = h_0(kR) Σ_{j=1}^{n+1} Ψ_j (kR)^{1-j} exactly.
@@ -44,11 +44,12 @@ std::complex<double> exact_psi(const SphereRadiator& s, const Medium& medium, do
 // Time-averaged radiated power W = ½ Re ∮ p conj(v_n) dS with v_n = -iω u_n. With ∮ Y² dS = a²:
 //   W = ½ a² ρ c ω² |U|² Re[i h_n(ka)/h_n'(ka)] = ½ ρ c³ |U|² / |h_n'(ka)|²,
 // the second form by the Wronskian j_n y_n' - j_n' y_n = 1/x² (no cancellation at small ka).
-// Pulsating sphere: equals formulas.md §1.2's 2πa²ρc|v0|²(ka)²/(1+(ka)²) with v0 = ωU/sqrt(4π).
+// Pulsating sphere: equals docs/theory.md §1.2's 2πa²ρc|v0|²(ka)²/(1+(ka)²) with v0 = ωU/sqrt(4π).
 double exact_radiated_power(const SphereRadiator& s, const Medium& medium, double omega);
 
-// d_rad = 2 W / ω² (1/s) (DESIGN.md, `/modes/radiation_damping`): for a mode with unit modal
-// amplitude whose surface motion is this sphere's, W = ½ d_rad ω² is the power it radiates.
+// d_rad = 2 W / ω² (1/s) (`/modes/radiation_damping`, docs/file-formats.md#ffath5-ffat-maps): for a
+// mode with unit modal amplitude whose surface motion is this sphere's, W = ½ d_rad ω² is the power
+// it radiates.
 double exact_radiation_damping(const SphereRadiator& s, const Medium& medium, double omega);
 
 }  // namespace shellsound::acoustics

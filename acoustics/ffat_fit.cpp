@@ -51,7 +51,7 @@ void check_inputs(double k, const std::vector<double>& radii, const Eigen::Matri
                          "the acoustic solve that produced it failed; recompute it");
 }
 
-// q_i = p_i / h_0(kR_i), x_i = 1/(kR_i) (formulas.md §2.4).
+// q_i = p_i / h_0(kR_i), x_i = 1/(kR_i) (docs/theory.md §2.4).
 void radial_basis(double k, const std::vector<double>& radii, Eigen::VectorXd* x, Eigen::VectorXcd* h0) {
   const Eigen::Index nr = Eigen::Index(radii.size());
   x->resize(nr);

@@ -1,6 +1,6 @@
 #pragma once
 // Least-squares fit of the FFAT coefficients Ψ_j from pressure samples on concentric spheres
-// (formulas.md §2.4): per direction, q_i = p_i / h_0(kR_i) = Σ_{j=1}^M Ψ_j x_i^{j-1}, x_i = 1/(kR_i).
+// (docs/theory.md §2.4): per direction, q_i = p_i / h_0(kR_i) = Σ_{j=1}^M Ψ_j x_i^{j-1}, x_i = 1/(kR_i).
 #include <Eigen/Core>
 #include <vector>
 
@@ -19,14 +19,14 @@ struct FfatFit {
   double direction_residual = 0.0;
   // 2-norm condition number σ_max/σ_min of the row-weighted, column-scaled Vandermonde matrix
   // the fit solves. For a field whose q is the same size at every radius (unit weights) it
-  // depends only on the radius ratios and M (formulas.md §2.4's table).
+  // depends only on the radius ratios and M (docs/theory.md §2.4's table).
   double condition = 0.0;
 };
 
 // Fits M = `terms` coefficients for every direction. radii: the nR >= M+1 sample radii (any
 // order, distinct, > 0); pressure: [nR, D], p(R_i, direction d). Least squares in q weighted
 // per radius, w_i = 1 / max_d |q_i,d|, so that each radius's misfit counts relative to the field
-// there (the measure a map is judged by; formulas.md §2.4 lists the unweighted fit and the one
+// there (the measure a map is judged by; docs/theory.md §2.4 lists the unweighted fit and the one
 // weighted by |h_0|², both of which let the near radii dominate at low kR and bias Ψ_1). The
 // matrix V_ij = w_i x_i^{j-1}/s_j, s_j = max_i w_i x_i^{j-1}, is the same for every direction: one
 // column-pivoted QR solves all of them, then Ψ_j = c_j / s_j.
@@ -44,7 +44,7 @@ FfatFit fit_ffat(double k, const std::vector<double>& radii, const Eigen::Matrix
 std::vector<double> ffat_leave_one_out_misfits(double k, const std::vector<double>& radii,
                                                const Eigen::MatrixXcd& pressure, int max_terms);
 
-// Contribution of the fit's last term j = M at the sample radii (formulas.md §2.3's test of an
+// Contribution of the fit's last term j = M at the sample radii (docs/theory.md §2.3's test of an
 // extra term): max over directions d and radii i of |Ψ_M,d| (kR_i)^{1-M} |h_0(kR_i)|, relative
 // to max_{d,i} |p_d,i|. Near machine precision when the field holds only M-1 terms.
 double extra_term_contribution(const FfatFit& fit, double k, const std::vector<double>& radii,

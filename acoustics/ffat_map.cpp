@@ -26,7 +26,7 @@ constexpr double kGridTolerance = 1e-9;
 
 const char* const kRecompute = "recompute it with `shellsound transfer`";
 const char* const kForeign =
-    "pass a *.ffat.h5 file written by `shellsound transfer` (or one that follows DESIGN.md's `*.ffat.h5` schema)";
+    "pass a *.ffat.h5 file written by `shellsound transfer` (or one that follows the `*.ffat.h5` schema, docs/file-formats.md#ffath5-ffat-maps)";
 
 // Root attributes that belong to the schema; every other string attribute there is provenance.
 const std::set<std::string> kRootAttributes = {"schema",      "schema_version",      "created_by",
@@ -457,7 +457,7 @@ FfatMaps read_ffat_file(const std::string& path) {
     if (!(m.radii.front() > maps.bounding_radius))
       in.error(g + "/radii",
                "radius " + fmt("%.6g", m.radii.front()) + " m is not outside the bounding sphere (bounding_radius " +
-                   fmt("%.6g", maps.bounding_radius) + " m); the expansion diverges there (formulas.md §2.2)");
+                   fmt("%.6g", maps.bounding_radius) + " m); the expansion diverges there (docs/theory.md §2.2)");
     maps.modes.push_back(std::move(m));
   }
   return maps;

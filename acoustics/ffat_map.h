@@ -1,5 +1,5 @@
 #pragma once
-// FFAT maps (formulas.md §2.1, §2.5) and the `*.ffat.h5` file (DESIGN.md, "Artifacts").
+// FFAT maps (docs/theory.md §2.1, §2.5) and the `*.ffat.h5` file (docs/file-formats.md#ffath5-ffat-maps).
 //
 // Angular grid of one mode: θ_i = iπ/(nθ-1), i = 0..nθ-1 (both poles included, nθ >= 2), and
 // φ_l = 2πl/nφ, l = 0..nφ-1 (periodic, nφ >= 1). psi[j-1](i, l) = Ψ_j(θ_i, φ_l) so that
@@ -28,7 +28,7 @@ struct FfatModeMap {
 
   int terms() const { return int(psi.size()); }
   // p at x - center (O(1)): the direction's Ψ_j by bilinear interpolation in (θ, φ), periodic in
-  // φ, then p = h_0(kR) Σ_j Ψ_j (kR)^{1-j} (formulas.md §2.1). Valid outside the bounding sphere.
+  // φ, then p = h_0(kR) Σ_j Ψ_j (kR)^{1-j} (docs/theory.md §2.1). Valid outside the bounding sphere.
   std::complex<double> pressure(const Eigen::Vector3d& x_minus_center) const;
   // Ψ_j(θ, φ), j = 1..M (1-based, as in the formulas), bilinear; θ clamped to [0, π], φ wrapped.
   std::complex<double> psi_at(int j, double theta, double phi) const;

@@ -1,6 +1,6 @@
 #pragma once
 // The exterior radiation problem of one mode, solved with finite elements and a radial PML
-// (formulas.md §3): deal.II lives in helmholtz_pml_dealii.cpp only; this header speaks Eigen.
+// (docs/theory.md §3): deal.II lives in helmholtz_pml_dealii.cpp only; this header speaks Eigen.
 //
 //   find p with  ∫ (A ∇p)·∇v − k² J p v dV = ∮_body ∂p/∂n_out v dS   for all v        (§3.2)
 //   A = (s̄²/d) P_r + d (I − P_r),  J = d s̄²,  d = 1 + iσ/ω,  s̄ = r̃/r,  r̃ = r + (i/ω)∫σ   (§3.1)

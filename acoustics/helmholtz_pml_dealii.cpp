@@ -47,7 +47,7 @@ Point<3> to_point(const Eigen::Vector3d& x) { return Point<3>(x[0], x[1], x[2]);
 Eigen::Vector3d to_eigen(const Point<3>& p) { return {p[0], p[1], p[2]}; }
 
 // τ(r) = σ(r)/c (1/m) and its integral from R_0, so that, with k = ω/c,
-//   d = 1 + iτ/k,   r̃ = r + (i/k) ∫_{R_0}^r τ   (formulas.md §3.1, §3.3).
+//   d = 1 + iτ/k,   r̃ = r + (i/k) ∫_{R_0}^r τ   (docs/theory.md §3.1, §3.3).
 struct PmlStretch {
   cplx d, s_bar;
 };
@@ -221,7 +221,7 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     zmumps_.analyze(int(sparsity_.n_rows()), std::move(rows), std::move(cols));
   }
 
-  // a(p, v) = ∫ (A ∇p)·∇v − k² J p v   (formulas.md §3.2).
+  // a(p, v) = ∫ (A ∇p)·∇v − k² J p v   (docs/theory.md §3.2).
   void assemble(double k) {
     const double t0 = wall_seconds();
     matrix_ = 0.0;

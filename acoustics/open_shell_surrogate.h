@@ -1,5 +1,5 @@
 #pragma once
-// Open thin shells radiate from both faces (DESIGN.md). The generic path meshes the air around a
+// Open thin shells radiate from both faces (docs/theory.md §0). The generic path meshes the air around a
 // closed surface, so an open shell is replaced by a thickened surrogate: its mid-surface offset by
 // ±t/2 along the vertex normals, the two faces stitched along the free edges by a rim strip.
 // Each surrogate vertex carries the displacement of the mid-surface vertex it came from, so the

@@ -1,6 +1,6 @@
 #pragma once
 // The identity of a modal model that derived files (FFAT maps, cubature, caches) belong to:
-// SHA-256 over its mesh, mode shapes, eigenvalues and material (DESIGN.md, "Artifacts").
+// SHA-256 over its mesh, mode shapes, eigenvalues and material (docs/file-formats.md, "Common rules").
 #include <string>
 
 #include "modal/modal_model.h"

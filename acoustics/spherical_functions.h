@@ -1,5 +1,5 @@
 #pragma once
-// Spherical Hankel functions of the first kind and spherical harmonics (formulas.md §1.1, §1.4).
+// Spherical Hankel functions of the first kind and spherical harmonics (docs/theory.md §1.1, §1.4).
 // Time convention e^{-iωt}: h_n = h_n^{(1)} = j_n + i y_n is the outgoing radial function.
 #include <Eigen/Core>
 #include <complex>

@@ -1,7 +1,7 @@
 #pragma once
 // Neumann data of a mode where the acoustic mesh needs it: the modal displacement φ, linear
 // on each triangle of the modal model's mesh, evaluated at the closest point of the surface,
-// dotted with that triangle's unit normal (outward for closed bodies, DESIGN.md conventions).
+// dotted with that triangle's unit normal (outward for closed bodies, docs/theory.md §0).
 #include <Eigen/Core>
 #include <unordered_map>
 #include <vector>

@@ -277,7 +277,7 @@ Eigen::MatrixXcd sample_pressure(const HelmholtzPmlSolver& solver, int index, co
 
 }  // namespace
 
-// The FEM solution on the sphere R_s expanded in outgoing waves (formulas.md §1.4, §2.2):
+// The FEM solution on the sphere R_s expanded in outgoing waves (docs/theory.md §1.4, §2.2):
 //   c_nm = ∮ p(R_s, ·) Y_nm dΩ / h_n(k R_s),   p(R, θ, φ) = Σ_nm c_nm h_n(kR) Y_nm(θ, φ),
 // exact for R ≥ R_s when every source lies inside R_s. The quadrature (Gauss–Legendre in cos θ
 // times the trapezoid rule in φ) integrates the products exactly up to degree n_max.
@@ -865,7 +865,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
                                                      : 0.02 * make_radiator(model.mesh).bounding_radius;
     surrogate = thicken_open_shell(model.mesh, t);
     spdlog::warn("transfer: open shell: both faces radiate through a surrogate {:.3g} mm thick ({} triangles); "
-                 "its error is O(t^0.8) (+3 % at 2 % of the radius on the oscillating disk, README)",
+                 "its error is O(t^0.8) (+3 % at 2 % of the radius on the oscillating disk, docs/validation.md, \"The thickened surrogate\")",
                  t * 1e3, surrogate.surface.num_triangles());
   } else if (!model.closed) {
     spdlog::info("transfer: open shell: both faces radiate, the mid-surface meshed as a two-sided screen");
@@ -975,7 +975,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
         const RowMatrixX3d* shape = shapes.back().get();
         band.omegas.push_back(std::sqrt(model.eigenvalues[groups[g].front()]));  // the group's frequency
         const double w = std::sqrt(model.eigenvalues[i]);
-        // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (DESIGN.md conventions); on a screen
+        // ∂p/∂n_body = ρ ω² (φ · n) at unit modal amplitude (docs/theory.md §0); on a screen
         // n is the face's own normal (opposite on its two sides), elsewhere the surface's.
         if (radiator.open_screen)
           band.data.push_back([&locator, shape, rho, w](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
@@ -1005,7 +1005,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       t.map.frequency_hz = model.frequency_hz(i);
       t.map.wavenumber = 2 * M_PI * t.map.frequency_hz / options.medium.sound_speed;
       const double w = std::sqrt(model.eigenvalues[i]);
-      const double damping = 2 * t.radiated_power / (w * w);  // d_rad = 2W/ω² (DESIGN.md)
+      const double damping = 2 * t.radiated_power / (w * w);  // d_rad = 2W/ω² (docs/theory.md §11.1)
       std::string how;
       if (t.stats.iterations > 0)
         how = fmt::format(", {} GMRES iterations on the {:.1f} Hz factorization", t.stats.iterations, t.factored_at_hz);

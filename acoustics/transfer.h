@@ -2,7 +2,7 @@
 // Acoustic transfer of a modal model: for every mode, the exterior radiation problem with
 // Neumann data ρω²(φ·n) at unit modal amplitude, solved by FEM + PML (helmholtz_pml.h), sampled
 // on concentric spheres, fitted by an M-term FFAT expansion (ffat_fit.h) and stored as maps
-// (ffat_map.h), plus the radiation damping d_rad = 2W/ω² (DESIGN.md).
+// (ffat_map.h), plus the radiation damping d_rad = 2W/ω² (docs/theory.md §11.1).
 //
 //   shellsound transfer obj.modes.h5 -o obj.ffat.h5 [--preset draft|standard|reference]
 //                      [--mesh-path auto|generic|shells] [--solver zmumps|umfpack] [--vtu DIR]
@@ -19,7 +19,7 @@
 
 namespace shellsound::acoustics {
 
-// Every parameter that trades accuracy for time, named (DESIGN.md, "Accuracy costs time").
+// Every parameter that trades accuracy for time, named (docs/performance.md, "Accuracy costs time: presets").
 // Radii are in units of the object's bounding radius a.
 struct TransferPreset {
   std::string name;
@@ -46,7 +46,7 @@ struct TransferPreset {
   int generic_pml_layers = 3;          // uniform element layers across the PML (generic path)
   // Open screens (generic path): the surface's elements at the free edges, relative to the
   // surface size (the edge's r^-1/2 singularity; the oscillating disk's far field is 1.8 %, 1.0 %,
-  // 0.6 % low at 1/4, 1/8, 1/16, README).
+  // 0.6 % low at 1/4, 1/8, 1/16: docs/validation.md, "Open shells: the oscillating disk").
   double free_edge_ratio = 0.125;
   double generic_pml_wavelengths = 0.25;  // generic path: PML at least this many wavelengths thick
   // Generic path: and at most this many (0: no cap), where pml_thickness·a is thicker. At high ka
@@ -88,7 +88,8 @@ struct TransferOptions {
   unsigned seed = 12345;       // held-out directions
   int terms = 0;               // FFAT terms M: 0 chooses per mode by the fit residual
   // Open shells radiate from both faces: as a two-sided screen (the default; validated on the
-  // oscillating disk, README), or through the thickened surrogate (open_shell_surrogate.h).
+  // oscillating disk, docs/validation.md, "Open shells: the oscillating disk"), or through the
+  // thickened surrogate (open_shell_surrogate.h).
   bool open_shell_surrogate = false;
   bool keep_object_triangles = false;  // screens: never remesh the surface (see transfer_modes)
   double surrogate_thickness = 0;  // the surrogate's thickness (m); 0: 2 % of the bounding radius

@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   const auto exact = make_exact_remainder(model, basis);
   const auto cubature = make_cubature_remainder(model, basis, rule);
   const auto cubature32 = make_cubature_remainder(model, basis, rule, CubatureStorage::float32);
-  // A pose with peak deflection about h (formulas.md §6.2 scaling).
+  // A pose with peak deflection about h (docs/theory.md §6.2 scaling).
   const Eigen::MatrixXd Q = sample_training_poses(model, basis, 1, model.material.thickness,
                                                   model.material.thickness, 7);
   const Eigen::VectorXd q = Q.col(0);

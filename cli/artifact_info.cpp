@@ -17,7 +17,7 @@ namespace shellsound {
 
 namespace {
 
-// What every artifact carries at its root (DESIGN.md, "Artifacts").
+// What every artifact carries at its root (docs/file-formats.md, "Common rules").
 struct Provenance {
   std::string path, schema, created_by;
   long long schema_version = 0;

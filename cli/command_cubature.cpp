@@ -57,13 +57,13 @@ void add_cubature_command(CLI::App& app) {
                                              "-> *.cubature.h5");
   cmd->add_option("modes", a->modes_path, "modal model (*.modes.h5, thin shell, mid-edge bending)")->required();
   cmd->add_option("-o,--output", a->out_path, "output cubature file (*.cubature.h5)")->required();
-  cmd->add_option("--tolerance", a->options.tolerance, "stop at this training error (formulas.md 6.4)")
+  cmd->add_option("--tolerance", a->options.tolerance, "stop at this training error (docs/theory.md §6.4)")
       ->capture_default_str();
   cmd->add_option("--max-points", a->options.max_points, "point budget")->capture_default_str();
   cmd->add_option("--modes", a->modes, "reduced basis: the first r modes (0: all)")->capture_default_str();
   cmd->add_option("--derivatives", a->derivatives,
                   "add the modal derivatives of the first K modes to the basis (in-plane motion; without them "
-                  "the reduced shell locks and stiffens far too much: README, backbone)")
+                  "the reduced shell locks and stiffens far too much: docs/validation.md, \"Backbone against the full-order reference\")")
       ->capture_default_str();
   cmd->add_option("--poses", a->options.poses, "training poses T")->capture_default_str();
   cmd->add_option("--holdout-poses", a->options.holdout_poses, "held-out poses per magnitude")->capture_default_str();

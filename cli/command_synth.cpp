@@ -16,7 +16,7 @@ void add_synth_command(CLI::App& app) {
     bool no_extras = false;
   };
   auto args = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("synth", "Render a scene (JSON, README \"Scene file\") to a float WAV in pascals, with "
+  auto* cmd = app.add_subcommand("synth", "Render a scene (JSON, docs/scene-format.md) to a float WAV in pascals, with "
                                           "its spectrogram, report and a page that plays it");
   cmd->add_option("scene", args->scene, "scene file (*.json)")->required();
   cmd->add_option("-o,--output", args->out, "output WAV")->required();

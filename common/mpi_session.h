@@ -1,5 +1,5 @@
 #pragma once
-// MPI is started once (DESIGN.md): ZMUMPS is the OpenMPI build, and
+// MPI is started once (docs/performance.md, "Measured facts about the solvers"): ZMUMPS is the OpenMPI build, and
 // `mpirun -np N shellsound transfer ...` spreads modes over ranks. Serial runs are rank 0 of 1.
 // OpenMPI's MPI_Init costs about a second, so a serial run starts it only when a stage needs it
 // (ensure_mpi: ZMUMPS, deal.II); under mpirun (its environment says so) main starts it at once.

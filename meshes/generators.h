@@ -26,7 +26,7 @@ TriMesh make_geodesic_sphere(double radius, int frequency);
 TriMesh make_sphere(double radius, const MeshSize& size);             // closed
 TriMesh make_plate(double a, double b, const MeshSize& size);         // a (x) by b (y), z = 0
 TriMesh make_disc(double radius, const MeshSize& size);               // z = 0
-// Open top, closed bottom at z = 0, axis along z (DESIGN.md's default: 0.08, 0.2).
+// Open top, closed bottom at z = 0, axis along z (the default object of docs/theory.md §0: 0.08, 0.2).
 TriMesh make_can(double radius, double height, const MeshSize& size);
 // A spherical-cap bowl, open at the top: rim radius a, depth d (0 < d <= a gives at most a
 // hemisphere), on the sphere of radius R = (a^2 + d^2) / (2 d); the bottom touches z = 0.

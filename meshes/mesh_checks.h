@@ -2,7 +2,7 @@
 // Checks a surface mesh before it becomes a shell model, with errors that name the problem and
 // the fix: NaN/Inf coordinates, out-of-range indices, degenerate (zero-area) triangles, duplicate
 // triangles, non-manifold edges and vertices, inconsistent orientation, open where a closed body
-// is required, and scale (DESIGN.md: a bounding-box diagonal above 5 m or below 1 mm is refused
+// is required, and scale (docs/theory.md §0, units: a bounding-box diagonal above 5 m or below 1 mm is refused
 // unless the units are given).
 #include <string>
 

@@ -1,7 +1,7 @@
 # modal/: thin-shell energies, materials, the generalized eigen-solve, the modal-model file, and
 # the solid FE model.
 #
-# Two targets, so that deal.II stays inside the sources that solve PDEs (DESIGN.md), as in
+# Two targets, so that deal.II stays inside the sources that solve PDEs (docs/performance.md, "Build notes"), as in
 # acoustics/CMakeLists.txt:
 #   shellsound_modal      everything else; public headers speak Eigen and the standard library
 #   shellsound_modal_fem  the *_dealii.cpp sources (solid elasticity on tetrahedra), and
@@ -18,7 +18,7 @@ target_link_libraries(shellsound_modal PUBLIC shellsound_meshes shellsound_commo
                       PRIVATE shellsound_cholmod)
 
 # deal.II: include directories and the imported library only; its interface compile flags are
-# deliberately not used (DESIGN.md build notes, acoustics/CMakeLists.txt).
+# deliberately not used (docs/performance.md, "Build notes"; acoustics/CMakeLists.txt).
 add_library(shellsound_modal_fem ${SHELLSOUND_MODAL_FEM_SOURCES})
 target_include_directories(shellsound_modal_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(shellsound_modal_fem PRIVATE BOOST_NO_AUTO_PTR)

@@ -11,24 +11,24 @@
 
 namespace shellsound {
 
-// Elastic constants and Rayleigh pairs from ../shared/reference/formulas.md §7.2: table A is the
+// Elastic constants and Rayleigh pairs from docs/theory.md §7.2: table A is the
 // James lab pipeline (jhwang7628/acoustics material_parameters.py), table B NeuralSound
 // (femModel.py); handbook ranges where noted. Thickness is the object's, not the material's.
 const std::vector<Material>& builtin_materials() {
   static const std::vector<Material> table = {
-      {"steel", 2.0e11, 0.29, 7850, 0, 5, 3e-8, "formulas.md 7.2 table A (James lab) = table B (NeuralSound)"},
+      {"steel", 2.0e11, 0.29, 7850, 0, 5, 3e-8, "docs/theory.md §7.2 table A (James lab) = table B (NeuralSound)"},
       {"aluminium", 7.0e10, 0.33, 2700, 0, 0, 1e-7,
        "E, nu, rho: handbook (69-71 GPa, 0.33, 2700); damping: O'Brien et al. 2002 chime via a "
-       "secondary source (formulas.md 7.2 D, unverified)"},
+       "secondary source (docs/theory.md §7.2 table D, unverified)"},
       {"brass", 1.0e11, 0.34, 8500, 0, 5, 3e-8,
        "E, nu, rho: handbook (97-110 GPa, 0.34, ~8500); damping: unsourced estimate (steel's pair)"},
-      {"glass", 6.2e10, 0.20, 2600, 0, 1, 1e-7, "formulas.md 7.2 table B (NeuralSound)"},
-      {"ceramic", 7.4e10, 0.19, 2300, 0, 40, 1e-7, "formulas.md 7.2 table A (James lab)"},
+      {"glass", 6.2e10, 0.20, 2600, 0, 1, 1e-7, "docs/theory.md §7.2 table B (NeuralSound)"},
+      {"ceramic", 7.4e10, 0.19, 2300, 0, 40, 1e-7, "docs/theory.md §7.2 table A (James lab)"},
       {"abs", 2.3e9, 0.35, 1050, 0, 30, 1e-6,
        "E, nu, rho: handbook (2.0-2.6 GPa, 0.35, 1050); damping: NeuralSound 'plastic' (table B)"},
-      {"polystyrene", 3.5e9, 0.34, 1050, 0, 30, 8e-7, "formulas.md 7.2 table A (James lab)"},
+      {"polystyrene", 3.5e9, 0.34, 1050, 0, 30, 8e-7, "docs/theory.md §7.2 table A (James lab)"},
       {"wood", 1.1e10, 0.25, 750, 0, 60, 2e-6,
-       "formulas.md 7.2 table A (James lab); an isotropic surrogate of an orthotropic material"},
+       "docs/theory.md §7.2 table A (James lab); an isotropic surrogate of an orthotropic material"},
   };
   return table;
 }

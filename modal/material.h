@@ -18,7 +18,7 @@ struct Material {
 
 // The built-in table: steel, aluminium, brass, glass, ceramic, abs, polystyrene, wood.
 const std::vector<Material>& builtin_materials();
-// A built-in name, or a path to a JSON file with DESIGN.md's field names. Throws InputError for
+// A built-in name, or a path to a JSON file with the field names of docs/theory.md §7.2. Throws InputError for
 // unknown names, broken JSON, unknown or missing keys, and non-physical values.
 Material load_material(const std::string& name_or_path);
 // Throws InputError unless E > 0, rho > 0, -1 < nu < 0.5, damping >= 0, thickness > 0 (when

@@ -116,7 +116,7 @@ void write_modal_model(const ModalModel& m, const std::string& path) {
 namespace {
 
 const char* const kSchemaFix =
-    "write the file as DESIGN.md's `*.modes.h5` schema describes (the README shows how from h5py), "
+    "write the file as the `*.modes.h5` schema describes (docs/file-formats.md#modesh5-a-modal-model, with an h5py example), "
     "or re-create it with `shellsound modes`";
 
 // Reads one file and names it, and the field, in every error.

@@ -1,5 +1,5 @@
 #pragma once
-// The modal model: mesh, material and mass-normalized modes (DESIGN.md, `*.modes.h5`).
+// The modal model: mesh, material and mass-normalized modes (docs/file-formats.md#modesh5-a-modal-model).
 #include <Eigen/Core>
 #include <string>
 #include <vector>

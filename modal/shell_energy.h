@@ -1,5 +1,5 @@
 #pragma once
-// The discrete thin-shell energy W = W_membrane + W_bending (formulas.md §5), with its value,
+// The discrete thin-shell energy W = W_membrane + W_bending (docs/theory.md §5), with its value,
 // gradient and exact Hessian at any deformed state. The modal stiffness is its Hessian at rest;
 // the synthesis stage reuses the same element energies for nonlinear forces.
 //
@@ -29,7 +29,7 @@
 // so the mean vanishes at rest, under rigid motions, and is exact for uniform strain on any
 // mesh); the energy is Σ_e (Ā_T + Ā_F)/3 · ψ(Ē_e), split as Σ_T Σ_{k} Ā_T/3 · ψ(Ē_{e_k}). On a
 // boundary edge Ē = E_T. By Jensen's inequality it is never stiffer than the constant-strain
-// triangle. Measured (README, "The thin-shell model"): on the geodesic sphere at h/R = 1e-4 its
+// triangle. Measured (docs/theory.md §9.2): on the geodesic sphere at h/R = 1e-4 its
 // lower-branch errors are about 30× smaller than the CST's, but on irregular meshes the mean
 // lets mesh-scale radial wrinkles cost too little (two neighbours' opposite strains cancel) and
 // they enter the modes, so it is an option, not the default.
@@ -38,8 +38,8 @@
 // facet. The constant-strain triangle measures a normal displacement w's hoop strain through the
 // facets' tilt, with an error of first order in h|∇w| that depends on the facets' shapes: on
 // irregular meshes of thin curved shells (h/R = 1e-4) it forces mesh-scale radial wrinkles into
-// the modes (README, "Validation"). The patch is the P2 triangle through the three vertices and
-// three edge nodes p_k = ½(x_{k+1} + x_{k+2}) + δ_k d_k, so
+// the modes (docs/validation.md, "Very thin spherical shell"). The patch is the P2 triangle through
+// the three vertices and three edge nodes p_k = ½(x_{k+1} + x_{k+2}) + δ_k d_k, so
 //   x(λ) = Σ_i λ_i x_i + Σ_k 4 λ_{k+1} λ_{k+2} δ_k d_k   (barycentric λ),
 // with d_k the edge's mean-normal director (φ not included: the membrane depends on the vertices
 // only) and δ_k the sagitta of the edge's normal section, δ̄_k = ē_k·(n̄_{k+2} − n̄_{k+1})/8 at

@@ -24,8 +24,9 @@ struct ShellModesReport {
 
 // Empty, or a warning for curved shells so thin for their curvature (thickness × the
 // area-weighted rms over the edges of the curvature across them ≤ 1.2e-3) that the constant-strain membrane or the
-// lumped mass is known to fail the sphere checks (README, "Validation": spheres at h/R = 1e-3
-// and 1e-4; the curved membrane with the consistent mass passes both on 20k triangles); flat
+// lumped mass is known to fail the sphere checks at h/R = 1e-3 and 1e-4 (the curved membrane with the
+// consistent mass passes both on 20k triangles: docs/validation.md, "Spheres between thin and very thin"
+// and docs/validation.md, "Very thin spherical shell"); flat
 // shells (curvature × bounding-box diagonal < 1e-2) never get it.
 // compute_shell_modes logs it (topology = build_edge_topology(mesh)).
 std::string very_thin_shell_warning(const TriMesh& mesh, const EdgeTopology& topology, const Material& material,

@@ -3,7 +3,8 @@
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
-# Bullet's CMake config is broken on Debian 12 (DESIGN.md): pkg-config, double precision throughout.
+# Bullet's CMake config is broken on Debian 12 (docs/performance.md, "Build notes"): pkg-config,
+# double precision throughout.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 # nonlinear/: the reduced nonlinear shell (element kernels, remainders, cubature, modal derivatives,
 # the full-order reference, the integrator), in the same library: the integrator steps the linear

@@ -2,7 +2,7 @@
 // What an impactor does to a thin shell: the impulse it delivers and the shape of its contact
 // force, so that modes above the contact's bandwidth are excited less (a soft mallet sounds dull).
 //
-// Model (README, "Scene file", impacts): Hertz's contact spring between a ball (mass m, radius
+// Model (docs/theory.md §13.1): Hertz's contact spring between a ball (mass m, radius
 // R) and the surface, linearized so that its undamped half period is Hertz's contact duration
 //   τ_H = 2.87 (m² / (R E*² v))^{1/5},   1/E* = (1 − ν_b²)/E_b + (1 − ν_s²)/E_s,
 // in series with the shell's local resistance. Hertz alone treats the surface as a rigid

@@ -33,7 +33,7 @@ std::string to_string(TransferModel m) {
 ListenerSum parse_listener_sum(const std::string& s) {
   if (s == "phase") return ListenerSum::phase_correct;
   if (s == "magnitude") return ListenerSum::magnitude;
-  throw InputError("unknown listener sum '" + s + "'", "use phase (DESIGN.md's phase-correct sum) or magnitude");
+  throw InputError("unknown listener sum '" + s + "'", "use phase (the phase-correct sum, docs/theory.md §0) or magnitude");
 }
 
 Eigen::VectorXd modal_volume_velocity(const ModalModel& model) {
@@ -55,7 +55,7 @@ Eigen::VectorXd modal_volume_velocity(const ModalModel& model) {
 
 void warn_if_listener_inside_maps(const acoustics::FfatMaps& maps, const Eigen::Vector3d& listener) {
   // A map holds its field from its innermost sample radius outwards (a non-spherical object's
-  // may start well beyond its bounding sphere: README, the default can's maps); inside it the
+  // may start well beyond its bounding sphere: docs/performance.md, "The 50-mode model"); inside it the
   // terms extrapolate.
   const double distance = (listener - maps.center).norm();
   int inside = 0;

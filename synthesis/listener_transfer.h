@@ -1,6 +1,6 @@
 #pragma once
 // The complex transfer c_i(x) of every mode to a listener at x: the pressure (Pa) at x per unit
-// modal amplitude, in the maps' e^{-iωt} convention (DESIGN.md, "Sound at a listener").
+// modal amplitude, in the maps' e^{-iωt} convention (docs/theory.md §0, the phase-correct sum).
 #include <Eigen/Core>
 #include <string>
 
@@ -17,7 +17,7 @@ enum class TransferModel {
 TransferModel parse_transfer_model(const std::string& s);  // "ffat" | "monopole" | "volume_monopole"
 std::string to_string(TransferModel m);
 
-// How the modes are summed: DESIGN.md's phase-correct Σ Re{c_i q̂_i}, or Harmonic Shells'
+// How the modes are summed: the phase-correct Σ Re{c_i q̂_i} of docs/theory.md §0, or Harmonic Shells'
 // magnitude form Σ |c_i| q_i (which changes when an eigenvector's sign flips).
 enum class ListenerSum { phase_correct, magnitude };
 ListenerSum parse_listener_sum(const std::string& s);  // "phase" | "magnitude"

@@ -1,11 +1,11 @@
 #pragma once
-// Linear modal synthesis (formulas.md §6.6, §7.1): every mode is the damped oscillator
+// Linear modal synthesis (docs/theory.md §6.6, §7.1): every mode is the damped oscillator
 //   q̈_i + d_i q̇_i + λ_i q_i = φ_iᵀ f_ext,
 // struck by impulses. An impulse J at t0 gives q_i(t) = J_i/ω_d,i e^{-d_i(t-t0)/2} sin(ω_d,i (t-t0)),
 // J_i = φ_i(v)·J, ω_d = sqrt(λ - d²/4), and its analytic signal in the maps' e^{-iωt} convention
 //   q̂_i(t) = q_i − i H[q_i] = (i J_i/ω_d) e^{μ_i (t-t0)},   μ_i = −d_i/2 − i ω_d,i
 // (Re q̂ = q exactly). The listener hears p(t_n) = Σ_i Re{c_i q̂_i(t_n)} with c_i the complex
-// transfer of mode i (DESIGN.md): each term y_i,n = Re{s_i z_i^n} obeys the exact two-pole
+// transfer of mode i (docs/theory.md §0): each term y_i,n = Re{s_i z_i^n} obeys the exact two-pole
 // recursion y_n = 2 Re(z) y_{n-1} − |z|² y_{n-2}, z = e^{μ h}, stable for any step, so synthesis
 // costs two multiply-adds per mode and sample and is exact to rounding (no discretization error).
 // Impulses between samples enter through the same closed form (the recursion's state is set to

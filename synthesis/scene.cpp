@@ -34,7 +34,7 @@ struct Node {
   bool has(const std::string& key) const { return value.contains(key); }
 
   void require_object(const std::set<std::string>& allowed, const std::set<std::string>& required) const {
-    if (!value.is_object()) fail("expected an object", "write {...} here (see README, \"Scene file\")");
+    if (!value.is_object()) fail("expected an object", "write {...} here (see docs/scene-format.md, \"Every key\")");
     for (auto it = value.begin(); it != value.end(); ++it)
       if (!allowed.count(it.key())) {
         std::string list;
@@ -42,7 +42,7 @@ struct Node {
         fail("unknown key '" + it.key() + "'", "use only " + list);
       }
     for (const auto& k : required)
-      if (!value.contains(k)) fail("missing key '" + k + "'", "add \"" + k + "\" (see README, \"Scene file\")");
+      if (!value.contains(k)) fail("missing key '" + k + "'", "add \"" + k + "\" (see docs/scene-format.md, \"Every key\")");
   }
   double number() const {
     if (!value.is_number()) fail("expected a number", "write a number (SI units)");
@@ -100,7 +100,7 @@ Eigen::Matrix3d rotation_from_axis_angle(const Eigen::Vector3d& axis, double ang
 
 namespace {
 
-const char* kSchemaHint = "see README, \"Scene file\"";
+const char* kSchemaHint = "see docs/scene-format.md, \"Every key\"";
 
 // {"axis": [x, y, z], "angle_deg": a}
 Eigen::Matrix3d parse_rotation(const Node& n) {

@@ -1,5 +1,5 @@
 #pragma once
-// Scene file (JSON; the schema is published in README.md, "Scene file"). Version 2 describes
+// Scene file (JSON; docs/scene-format.md, the schema docs/scene.schema.json). Version 2 describes
 // objects by their mesh (a file or a `shellsound mesh` generator), material and thickness, and asks
 // for effects; the planner (synthesis/planner.h) decides what must be computed for them. Version 1
 // scenes, whose objects name precomputed artifacts ("modes", "ffat", "cubature"), stay valid:

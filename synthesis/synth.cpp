@@ -186,7 +186,7 @@ void write_strike_scene(const ModalModel& model, const std::string& modes_file, 
 }
 
 std::string default_scene_json() {
-  // DESIGN.md's can (steel, r 0.08 m, h 0.2 m, 0.5 mm wall) struck softly then hard by a 10 mm
+  // The default can (docs/theory.md §0: steel, r 0.08 m, h 0.2 m, 0.5 mm wall) struck softly then hard by a 10 mm
   // steel ball on the rim, and a ceramic bowl dropped beside it onto a hard floor; two listeners
   // (stereo) half a metre in front.
   return R"({

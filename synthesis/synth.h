@@ -51,7 +51,8 @@ std::string describe(const SceneResult& result);
 void write_strike_scene(const ModalModel& model, const std::string& modes_file, const std::string& scene_path,
                         double duration = 2.0);
 
-// The README's main job: DESIGN.md's can struck softly, then hard, and a dropped bowl (scene v2).
+// The default scene of the main job (README.md, "Quick start (Debian 12, as root)"): the default can
+// (docs/theory.md §0) struck softly, then hard, and a dropped bowl (scene v2).
 std::string default_scene_json();
 
 }  // namespace shellsound

@@ -96,4 +96,9 @@ add_test(NAME Layout.IncludesGoOneWay
 # Every example scene in docs/examples against docs/scene.schema.json (and broken ones refused).
 add_test(NAME SceneSchema.ExamplesValidate
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_scene_schema.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(Layout.IncludesGoOneWay SceneSchema.ExamplesValidate PROPERTIES LABELS fast TIMEOUT 60)
+# Every citation of the documentation in the code resolves to a section of docs/ (or README.md),
+# and nothing cites documents outside the repository.
+add_test(NAME Docs.CitationsResolve
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_citations.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layout.IncludesGoOneWay SceneSchema.ExamplesValidate Docs.CitationsResolve
+                     PROPERTIES LABELS fast TIMEOUT 60)

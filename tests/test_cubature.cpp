@@ -1,4 +1,4 @@
-// Optimized cubature (synthesis/nonlinear/cubature.h, formulas.md §6): training on a small can reaches the
+// Optimized cubature (synthesis/nonlinear/cubature.h, docs/theory.md §6): training on a small can reaches the
 // tolerance with held-out error ≤ 1.5× the training error; the greedy history never gets worse;
 // the file round-trips; files of another model, corrupt files, out-of-range elements and negative
 // weights are refused with a message naming the field; the CLI exits 2 and writes nothing on bad

@@ -1,4 +1,4 @@
-// FFAT maps (formulas.md §2): the least-squares fit on exact multipole fields, the angular map and
+// FFAT maps (docs/theory.md §2): the least-squares fit on exact multipole fields, the angular map and
 // its evaluation, the `*.ffat.h5` file (round trip, schema checks) and `shellsound ffat-eval`.
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -60,7 +60,7 @@ class TempDir : public ::testing::Test {
   fs::path dir_;
 };
 
-// One mode's map filled from an exact sphere (Ψ_j of formulas.md §2.3 at the nodes).
+// One mode's map filled from an exact sphere (Ψ_j of docs/theory.md §2.3 at the nodes).
 FfatModeMap exact_map(const SphereRadiator& s, const Medium& air, double omega, int ntheta, int nphi, int terms) {
   FfatModeMap m;
   m.frequency_hz = omega / (2 * kPi);
@@ -99,7 +99,7 @@ void expect_input_error(const std::function<void()>& f, const std::vector<std::s
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// The fit (formulas.md §2.4) on exact fields (§2.3)
+// The fit (docs/theory.md §2.4) on exact fields (§2.3)
 // ---------------------------------------------------------------------------------------------
 
 TEST(FfatFit, PulsatingSphereOneTermIsExact) {
@@ -328,7 +328,7 @@ TEST(FfatFit, LeaveOneOutMisfitsFromReducedSamplesEqualTheFitsWithoutEachRadius)
 }
 
 TEST(FfatFit, ConditionNumbersMatchTheReferenceTable) {
-  // formulas.md §2.4: radius sets in units of a, then the condition for M = 1..5 (0: not listed).
+  // docs/theory.md §2.4: radius sets in units of a, then the condition for M = 1..5 (0: not listed).
   struct Row {
     double r0, ratio;
     int count;
@@ -373,7 +373,7 @@ TEST(FfatFit, RejectsBadInputs) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The angular map (formulas.md §2.1, §2.5)
+// The angular map (docs/theory.md §2.1, §2.5)
 // ---------------------------------------------------------------------------------------------
 
 TEST(FfatMap, GridsAndDirectionsAreRowMajorThetaThenPhi) {
@@ -477,7 +477,7 @@ TEST(FfatMap, InterpolationIsPeriodicInPhi) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The file (DESIGN.md, `*.ffat.h5`)
+// The file (docs/file-formats.md#ffath5-ffat-maps)
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -590,7 +590,7 @@ TEST_F(FfatFile, RoundTripIsBitExact) {
   const FfatMaps back = read_ffat_file(p);
   expect_same(maps, back);
   EXPECT_EQ(back.created_by, "shellsound " SHELLSOUND_VERSION);
-  // The layout of DESIGN.md, read without our reader.
+  // The layout of docs/file-formats.md#ffath5-ffat-maps, read without our reader.
   const h5::File f = h5::File::open_read(p);
   EXPECT_EQ(f.attr_string("/", "schema"), "shellsound.ffat");
   EXPECT_EQ(f.attr_int("/", "schema_version"), 1);

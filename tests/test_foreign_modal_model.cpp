@@ -1,11 +1,14 @@
 // A modal model written by another program (issue 3, "must hold"): tests/data/
-// write_pulsating_sphere_modes.py writes, with numpy + h5py only, DESIGN.md's `*.modes.h5` for a
-// 5120-triangle thin sphere whose one mode is its breathing mode (φ = U n̂, mass-normalized,
-// λ = 2E/(ρa²(1−ν)), ka = 0.99). Through the real command line, `shellsound info` accepts it and
-// `shellsound transfer --preset draft` maps it; the map must match the exact pulsating sphere
-// (acoustics/analytic_radiators.h) within the draft preset's 3 % (README: draft errs 1–3 % for
-// n ≤ 1) at the innermost sample radius, 3a, 5a, 10a and in the far field, and its radiation
-// damping the exact radiated power within the same 3 %. Skipped where no python3 has h5py.
+// write_pulsating_sphere_modes.py writes, with numpy + h5py only, a `*.modes.h5`
+// (docs/file-formats.md#modesh5-a-modal-model) for a 5120-triangle thin sphere whose one mode is
+// its breathing mode (φ = U n̂, mass-normalized, λ = 2E/(ρa²(1−ν)), ka = 0.99). Through the real
+// command line, `shellsound info` accepts it and `shellsound transfer --preset draft` maps it; the
+// map must match the exact pulsating sphere (acoustics/analytic_radiators.h) within the draft
+// preset's 3 % at the innermost sample radius, 3a, 5a, 10a and in the far field, and its radiation
+// damping the exact radiated power within the same 3 %. The draft preset errs 0.11–4.6 %, the most
+// for n ≥ 2 at ka ≤ 1 (docs/validation.md, "The extra term and the draft preset"); this model
+// matched to 1.9e-3 (docs/validation.md, "A modal model written by another program"). Skipped
+// where no python3 has h5py.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -260,7 +260,7 @@ INSTANTIATE_TEST_SUITE_P(AllShapes, Generators, ::testing::Range(0, 6), [](const
 
 TEST(GeneratorsMore, DefaultCanAndEdgeLength) {
   MeshSize size;
-  size.triangles = 20000;  // DESIGN.md's default object
+  size.triangles = 20000;  // the default object (docs/theory.md §0)
   const TriMesh can = make_can(0.08, 0.2, size);
   EXPECT_NEAR(can.num_triangles(), 20000, 0.3 * 20000);
 

@@ -1,4 +1,4 @@
-// The `*.modes.h5` file (DESIGN.md, "Artifacts"): round trip, schema checks with errors that name
+// The `*.modes.h5` file (docs/file-formats.md#modesh5-a-modal-model): round trip, schema checks with errors that name
 // the file, the field and the fix, files written by other programs, atomic writes, `info`, VTU.
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -201,7 +201,7 @@ TEST_F(ModalModelFile, ShellRoundTripIsExact) {
   write_modal_model(m, path("shell.modes.h5"));
   expect_same(m, read_modal_model(path("shell.modes.h5")));
 
-  // The stored attributes and datasets follow DESIGN.md's schema literally.
+  // The stored attributes and datasets follow docs/file-formats.md#modesh5-a-modal-model literally.
   const h5::File f = h5::File::open_read(path("shell.modes.h5"));
   EXPECT_EQ(f.attr_string("/", "schema"), "shellsound.modes");
   EXPECT_EQ(f.attr_int("/", "schema_version"), 1);
@@ -347,8 +347,9 @@ TEST_F(ModalModelFile, BadValuesAreRefused) {
                      {path("material.modes.h5"), "/material", "youngs_modulus"});
 }
 
-// What another FE package would write with the raw HDF5 C API: only DESIGN.md's fields, single
-// precision data, 32-bit triangles, variable-length strings, no residuals.
+// What another FE package would write with the raw HDF5 C API: only the schema's fields
+// (docs/file-formats.md#modesh5-a-modal-model), single precision data, 32-bit triangles,
+// variable-length strings, no residuals.
 TEST_F(ModalModelFile, FileFromAnotherProgramViaCApiReads) {
   const std::string p = path("other.modes.h5");
   {
@@ -434,8 +435,9 @@ TEST_F(ModalModelFile, FileFromAnotherProgramViaCApiReads) {
   EXPECT_FALSE(again.exists("/modes/residuals"));
 }
 
-// The README's recipe: h5py with numpy defaults (int32 triangles, float32 data, a Python bool
-// for `closed`, which h5py stores as an enum). Skipped where no Python has h5py.
+// Written with h5py as in docs/file-formats.md#modesh5-a-modal-model, but with numpy defaults
+// (int32 triangles, float32 data, a Python bool for `closed`, which h5py stores as an enum).
+// Skipped where no Python has h5py.
 TEST_F(ModalModelFile, FileFromH5pyReads) {
   std::string python;
   for (const char* candidate : {"/usr/bin/python3", "python3"})

@@ -174,7 +174,7 @@ TEST(ShellBending, MidedgePassesThePatchTestOnUnstructuredMeshes) {
 }
 
 TEST(ShellBending, HingeEnergyIsTooStiffOnCylindricalBending) {
-  // formulas.md §5.2: about 3x; assert it is far from 1 so the default can never silently be it.
+  // docs/theory.md §5.2: about 3x; assert it is far from 1 so the default can never silently be it.
   EXPECT_GT(quadratic_bending_ratio(BendingModel::hinge, 1.0, 0.0, 0.0), 1.5);
 }
 

@@ -1,4 +1,4 @@
-// Thin-shell modes against exact solutions (formulas.md §4): free spherical shells on an
+// Thin-shell modes against exact solutions (docs/theory.md §4): free spherical shells on an
 // icosphere and on an unstructured gmsh mesh, thin to thick; free square and circular plates on
 // unstructured meshes; rigid-mode count, backward errors, M-orthonormality, sqrt(E/ρ) scaling.
 #include <gtest/gtest.h>
@@ -94,7 +94,7 @@ INSTANTIATE_TEST_SUITE_P(Thick, FreeSphericalShell,
 // On the irregular gmsh mesh the constant-strain triangle's hoop strain (through the facets'
 // tilt) mixes mesh-scale radial wrinkles into degrees 7-9 (0.4 % apart): n = 8 had 1 of 17 modes
 // at 0.99 purity. The curved membrane (a quadratic patch through the rest curvature) makes all
-// of them pure (README, "Validation"); on the geodesic sphere either membrane passes.
+// of them pure (docs/validation.md, "Very thin spherical shell"); on the geodesic sphere either membrane passes.
 INSTANTIATE_TEST_SUITE_P(Thin, FreeSphericalShell,
                          ::testing::Values(SphereCase{"icosphere", true, 31, 1e-4, MassModel::consistent},
                                            SphereCase{"gmsh_curved", false, 19000, 1e-4, MassModel::consistent,

@@ -69,9 +69,9 @@ TEST(SolidReferences, TimoshenkoTendsToEulerBernoulliAndLiesBelowIt) {
 }
 
 TEST(SolidReferences, SaintVenantAndLambConstants) {
-  EXPECT_NEAR(saint_venant_beta(2.0), 0.229, 1e-3);       // formulas.md §4.5
+  EXPECT_NEAR(saint_venant_beta(2.0), 0.229, 1e-3);       // docs/theory.md §4.5
   EXPECT_NEAR(saint_venant_beta(1e3), 1.0 / 3, 1e-3);     // thin strip
-  EXPECT_NEAR(sphere_t2_omega_a_over_cs(), 2.5011, 1e-4);  // formulas.md §4.5
+  EXPECT_NEAR(sphere_t2_omega_a_over_cs(), 2.5011, 1e-4);  // docs/theory.md §4.5
   EXPECT_NEAR(sphere_s2_omega_a_over_cs(0.29), 2.6450, 1e-9);
   EXPECT_THROW(sphere_s2_omega_a_over_cs(0.4), std::invalid_argument);
 }

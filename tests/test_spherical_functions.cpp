@@ -1,5 +1,5 @@
 // Spherical Hankel functions and harmonics, and the exact fields of vibrating spheres
-// (formulas.md §1.1–1.4, §2.3) that the acoustic transfer is validated against.
+// (docs/theory.md §1.1–1.4, §2.3) that the acoustic transfer is validated against.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -66,7 +66,7 @@ TEST(SphericalHankel, RecurrenceMatchesStdBesselAndNeumann) {
     ASSERT_EQ(h.size(), 11u);
     for (int n = 0; n <= 10; ++n) {
       const cd want(std::sph_bessel(unsigned(n), x), std::sph_neumann(unsigned(n), x));
-      // Relative to |h_n|: for n > x the real part j_n is far below y_n (formulas.md §1.1).
+      // Relative to |h_n|: for n > x the real part j_n is far below y_n (docs/theory.md §1.1).
       EXPECT_LT(rel(h[size_t(n)], want), 1e-13) << "n=" << n << " x=" << x;
       EXPECT_EQ(h[size_t(n)], spherical_hankel1(n, x));
       // Derivative against the other recurrence form h_n' = (n/x) h_n - h_{n+1}.
@@ -224,7 +224,7 @@ TEST(AnalyticSphere, PressureSolvesHelmholtzAndIsOutgoing) {
 }
 
 TEST(AnalyticSphere, PulsatingSphereMatchesClosedForms) {
-  // formulas.md §1.2 with the velocity v0 = -iωU/sqrt(4π) (v = -iωu, Y_0^0 = 1/sqrt(4π)):
+  // docs/theory.md §1.2 with the velocity v0 = -iωU/sqrt(4π) (v = -iωu, Y_0^0 = 1/sqrt(4π)):
   // p = ρ c v0 (a/r) ka/(ka+i) e^{ik(r-a)}.
   const Medium air;
   SphereRadiator s;
@@ -253,7 +253,7 @@ TEST(AnalyticSphere, PulsatingSphereMatchesClosedForms) {
 }
 
 TEST(AnalyticSphere, OscillatingSphereMatchesClosedForms) {
-  // formulas.md §1.3: velocity U_v along z, v_n = U_v cos θ; our n = 1, m = 0 has
+  // docs/theory.md §1.3: velocity U_v along z, v_n = U_v cos θ; our n = 1, m = 0 has
   // u_n = U sqrt(3/4π) cos θ, so U_v = -iωU sqrt(3/4π).
   const Medium air;
   SphereRadiator s;
@@ -335,7 +335,7 @@ TEST(AnalyticSphere, StableForSmallAndLargeKaAndHighOrder) {
 }
 
 TEST(AnalyticSphere, ExactPsiReproducesPressure) {
-  // p = h_0(kR) Σ_{j=1}^{n+1} Ψ_j (kR)^{1-j} exactly (formulas.md §2.3), and Ψ_j = 0 beyond.
+  // p = h_0(kR) Σ_{j=1}^{n+1} Ψ_j (kR)^{1-j} exactly (docs/theory.md §2.3), and Ψ_j = 0 beyond.
   const Medium air;
   for (int n = 0; n <= 6; ++n) {
     SphereRadiator s;

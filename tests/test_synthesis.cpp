@@ -170,7 +170,7 @@ TEST(LinearSynthesis, OneModeFromTheSamplesMatchesFrequencyDecayAndAmplitude) {
   for (int n = 0; n < int(std::floor(imp.time * 48000)); ++n) EXPECT_EQ(y[size_t(n)], 0.0);  // silence before
 }
 
-// Phase-correct sum (DESIGN.md): flipping an eigenvector's sign, or rotating a degenerate pair,
+// Phase-correct sum (docs/theory.md §0): flipping an eigenvector's sign, or rotating a degenerate pair,
 // changes the maps by the same transformation, and the sound not at all. The magnitude form
 // Σ|c_i| q_i does change (which is why it is only an option).
 TEST(LinearSynthesis, SignFlipAndDegenerateRotationLeaveTheSoundUnchanged) {

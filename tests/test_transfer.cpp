@@ -159,7 +159,7 @@ TEST(OutgoingExpansionOfAKnownField, ScatteredAndTensorGridEvaluationsAgreeWithT
 }
 
 // Standard preset, shells path: <= 1 % for ka <= 5 at every radius and in the far field, and the
-// radiation damping within 1 % of the exact radiated power (formulas.md §1.2).
+// radiation damping within 1 % of the exact radiated power (docs/theory.md §1.2).
 TEST(TransferShells, PulsatingSphereStandard) {
   for (double ka : {0.1, 0.5, 1.0, M_PI, 5.0}) {
     const auto r = run(0, 0, ka);
@@ -170,7 +170,7 @@ TEST(TransferShells, PulsatingSphereStandard) {
 }
 
 // Oscillating sphere with M = n + 2 = 3 terms: Ψ2/Ψ1 = i within 1 %, the extra term's
-// contribution at the sample radii <= 1e-2 (formulas.md §2.3), radiation damping within 1 %.
+// contribution at the sample radii <= 1e-2 (docs/theory.md §2.3), radiation damping within 1 %.
 TEST(TransferShells, OscillatingSphereExtraTermAndPsiRatio) {
   for (double ka : {0.5, 1.0, 5.0}) {
     const auto r = run(1, 0, ka, "standard", 3);
@@ -271,7 +271,8 @@ void expect_generic_sphere_within(int n, double ka, double tol) {
 TEST(TransferGeneric, OscillatingSphereLowKa) { expect_generic_sphere_within(1, 0.3, 1e-2); }
 
 // At ka = 10 (the 5 % there), where the PML is capped at half a wavelength (0.5a would be
-// 0.8 λ): measured 1.3e-2 at every radius (README), d_rad −0.78 %; about 50 s.
+// 0.8 λ): measured 1.3e-2 at every radius on this 5,120-triangle sphere (docs/validation.md,
+// "Exact radiating spheres, generic path"), d_rad −0.78 %; about 50 s.
 TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) { expect_generic_sphere_within(1, 10, 5e-2); }
 
 // A frequency band: the oscillating sphere (shells path, standard) at ka = 2 and 2.06 on one

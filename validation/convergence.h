@@ -1,5 +1,5 @@
 #pragma once
-// Mesh-convergence study of the thin-shell modes on DESIGN.md's default can (steel, r 0.08 m,
+// Mesh-convergence study of the thin-shell modes on the default can of docs/theory.md §0 (steel, r 0.08 m,
 // h 0.2 m, open top, wall 0.5 mm): the same modes on a sequence of unstructured meshes whose
 // edge length halves, with the observed order of convergence from three consecutive meshes,
 // p = log(|f₁ − f₂| / |f₂ − f₃|) / log(h₁ / h₂)   (Richardson, no exact solution needed).

@@ -13,7 +13,7 @@ double sphere_lower_branch_hz(int n, double R, const Material& m) {
   const double beta2 = h * h / (12 * R * R);
   const double cp = std::sqrt(m.youngs_modulus / (m.density * (1 - nu * nu)));
   const double lam = n * (n + 1.0);
-  // Ω⁴ − Ω² B + C = 0 (formulas.md §4.1), Ω = ωR/c_p; the lower root.
+  // Ω⁴ − Ω² B + C = 0 (docs/theory.md §4.1), Ω = ωR/c_p; the lower root.
   const double B = 1 + 3 * nu + lam + beta2 * (lam * lam + nu * lam - 1 + nu);
   const double C = (lam - 2) * (1 - nu * nu) +
                    beta2 * (lam * lam * lam - 4 * lam * lam + (5 - nu * nu) * lam - 2 * (1 - nu * nu));

@@ -1,5 +1,5 @@
 #pragma once
-// Exact references for thin-shell and plate modes (../shared/reference/formulas.md §4), and the
+// Exact references for thin-shell and plate modes (docs/theory.md §4), and the
 // shape measures that identify a computed mode with a family of exact ones.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

@@ -148,7 +148,7 @@ PlateCheck check_square_plate(int triangles) {
   const double a = 0.2;
   MeshSize size;
   size.triangles = triangles;
-  return check_plate("free square plate 0.2 m, 1 mm, nu 0.3 (formulas.md 4.3)", make_plate(a, a, size),
+  return check_plate("free square plate 0.2 m, 1 mm, nu 0.3 (docs/theory.md §4.3)", make_plate(a, a, size),
                      steel_nu(0.3, 1e-3), a, {13.468, 19.596, 24.270, 34.801, 34.801});
 }
 
@@ -156,7 +156,7 @@ PlateCheck check_circular_plate(int triangles) {
   const double radius = 0.1;
   MeshSize size;
   size.triangles = triangles;
-  return check_plate("free circular plate r 0.1 m, 1 mm, nu 0.3 (formulas.md 4.2)", make_disc(radius, size),
+  return check_plate("free circular plate r 0.1 m, 1 mm, nu 0.3 (docs/theory.md §4.2)", make_disc(radius, size),
                      steel_nu(0.3, 1e-3), radius, {5.3583, 5.3583, 9.0031, 12.439, 12.439});
 }
 

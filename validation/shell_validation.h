@@ -1,5 +1,5 @@
 #pragma once
-// Validation runs of the thin-shell modal analysis against exact solutions (formulas.md §4):
+// Validation runs of the thin-shell modal analysis against exact solutions (docs/theory.md §4):
 // the free spherical shell (lower branch n = 2..8 by radial harmonic content, the torsional
 // n = 2 multiplet and the breathing mode found by shifts inside their bands) and free plates.
 // The tests assert on these results; `shellsound validate shells` writes them as a report.

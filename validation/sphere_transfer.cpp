@@ -163,7 +163,7 @@ std::string sphere_study_markdown(const std::vector<SphereTransferResult>& resul
   s << "# Acoustic transfer against the exact radiating spheres\n\n"
        "Sphere a = 0.1 m, surface displacement U·Y_n^m, air c = 343 m/s, ρ = 1.225 kg/m³. Error of a map: "
        "max over 400 random directions |p_FFAT − p_exact| / max |p_exact| (complex p) at R; far field: Ψ1 "
-       "against formulas.md §2.3. d_rad: radiation damping 2W/ω² against the exact radiated power.\n\n"
+       "against docs/theory.md §2.3. d_rad: radiation damping 2W/ω² against the exact radiated power.\n\n"
        "M-th term: the last term's largest contribution at the sample radii, relative to max |p|.\n\n"
        "| path | preset | n | m | ka | R_inner | 3a | 5a | 10a | far | d_rad | M | M-th term | grid | fit res. | "
        "cond | unknowns | time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

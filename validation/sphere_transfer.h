@@ -1,5 +1,5 @@
 #pragma once
-// Acoustic transfer against the exact radiating spheres (formulas.md §1.2–§1.4, §2.3):
+// Acoustic transfer against the exact radiating spheres (docs/theory.md §1.2–§1.4, §2.3):
 // pulsating (n = 0), oscillating (n = 1) and order-n spheres, each preset and mesh path.
 //   shellsound validate spheres -o report/
 #include <string>

@@ -22,9 +22,9 @@ namespace {
 constexpr const char* kSchema = "shellsound.cubature";
 constexpr long long kSchemaVersion = 1;
 constexpr const char* kRetrain = "retrain it with `shellsound cubature MODEL.modes.h5 -o FILE.cubature.h5`";
-// /elements/type codes (DESIGN.md: triangle, hinge, ...).
+// /elements/type codes (docs/file-formats.md#cubatureh5-a-cubature-rule: 0 = triangle).
 constexpr long long kTriangle = 0;
-// Weights at or below this are dropped from the rule (formulas.md §6.3, step 4).
+// Weights at or below this are dropped from the rule (docs/theory.md §6.3, step 4).
 constexpr double kDropWeight = 1e-12;
 
 std::string fmt(const char* f, double v) {
@@ -106,7 +106,7 @@ void write_ints(h5::File& f, const std::string& name, const std::vector<long lon
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// Training poses (formulas.md §6.2) and the error metric (§6.4)
+// Training poses (docs/theory.md §6.2) and the error metric (§6.4)
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -157,7 +157,7 @@ double cubature_error(const ReducedRemainder& exact, const ReducedRemainder& app
 }
 
 // ---------------------------------------------------------------------------------------------
-// Greedy NNLS selection (formulas.md §6.3)
+// Greedy NNLS selection (docs/theory.md §6.3)
 // ---------------------------------------------------------------------------------------------
 
 CubatureRule train_cubature(const ModalModel& model, const ReducedBasis& basis, const CubatureOptions& o,
@@ -385,7 +385,7 @@ void write_cubature(const CubatureRule& rule, const std::string& path) {
     f.set_attr("/", "num_modes", (long long)rule.num_modes);
     f.set_attr("/", "derivative_source_modes", (long long)rule.derivative_source_modes);
     f.set_attr("/", "error_metric",
-               std::string("formulas.md 6.4: sqrt(mean over poses of |f - f_cubature|^2 / |f|^2), f the reduced "
+               std::string("docs/theory.md §6.4: sqrt(mean over poses of |f - f_cubature|^2 / |f|^2), f the reduced "
                            "nonlinear remainder force"));
     f.set_attr("/", "training_error", rule.training_error);
     f.set_attr("/", "holdout_error", rule.holdout_error);

@@ -1,7 +1,7 @@
 #pragma once
-// Optimized cubature for the reduced nonlinear remainder (An, Kim, James 2008; formulas.md §6):
+// Optimized cubature for the reduced nonlinear remainder (An, Kim, James 2008; docs/theory.md §6):
 // training poses (§6.2), greedy selection with Lawson–Hanson NNLS (§6.3), the error metric
-// (§6.4), and the `*.cubature.h5` file (DESIGN.md, "Artifacts").
+// (§6.4), and the `*.cubature.h5` file (docs/file-formats.md#cubatureh5-a-cubature-rule).
 //
 // What is trained is the remainder force of synthesis/nonlinear/reduced_forces.h,
 //   f(q) = Σ_e U_eᵀ (g_e(U_e q) − K_e U_e q) ≈ Σ_{e∈S} w_e U_eᵀ (...),  w_e ≥ 0,

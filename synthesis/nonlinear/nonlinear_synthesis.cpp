@@ -85,7 +85,8 @@ bool run(const ModalOscillators& osc, const std::vector<const ModalImpulse*>& im
     // value alone (no sweep) is the solution at q^{k-1}; the reduced force on the dynamic coordinates
     // is a small difference of large terms (on the plate the locked quartic stiffness is 17 times the
     // condensed one), so that lag of one step, a phase error 2ωτ = 0.11 rad in q_d, dissipated 70 % of the
-    // energy in four periods and halved the backbone's shift (README, backbone).
+    // energy in four periods and halved the backbone's shift
+    // (docs/validation.md, "Backbone against the full-order reference").
     // Relaxed sweeps q_d ← q_d + ω (−r_d(q)/λ_d − q_d): the plain sweep (ω = 1) contracts by
     // the spectral radius of ∂r_d/∂q_d / λ_d, which a hard hit through many derivatives pushes past
     // 1 (the small can with the derivatives of 16 at w/h = 4 tripped the energy guard at every

@@ -1,5 +1,5 @@
 #pragma once
-// Reduced nonlinear synthesis (formulas.md §6.6): in the reduced coordinates q (modes, unit mass)
+// Reduced nonlinear synthesis (docs/theory.md §6.6): in the reduced coordinates q (modes, unit mass)
 //   q̈_i + d_i q̇_i + λ_i q_i = J_i δ(t − t0) − r_i(q),   r = ∇V the nonlinear remainder,
 // each mode's linear part advanced exactly by the two-pole recursion of James & Pai (DyRT eq. 19),
 //   q^k = 2ε cos θ q^{k-1} − ε² q^{k-2} + (2/(3ωω_d)) [ε cos(θ+γ) − ε² cos(2θ+γ)] Q^{k-1},

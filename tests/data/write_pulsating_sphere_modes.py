@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """A modal model written the way another FE package would write one: numpy + h5py only, nothing
-of shellsound, following DESIGN.md's `*.modes.h5` schema (tests/test_foreign_modal_model.cpp).
+of shellsound, following the `*.modes.h5` schema of docs/file-formats.md#modesh5-a-modal-model
+(tests/test_foreign_modal_model.cpp).
 
 The object: a thin spherical shell, radius a = 0.1 m, as a 5120-triangle icosphere (outward
 triangles), of a soft rubber-like material. Its one mode is the breathing mode, phi = U n, whose
@@ -11,8 +12,8 @@ w/a, the biaxial membrane force N = E h w / ((1 - nu) a) and the radial restorin
 
 here ka = omega a / c = 0.99 in air (c = 343 m/s). Mass-normalized with the lumped mass
 M = diag(rho h A_v) (A_v: a third of the area of the vertex's triangles), phi^T M phi =
-rho h U^2 sum_v A_v = 1. /modes/residuals is left out (the README marks it optional): this
-script has no stiffness matrix to measure a backward error with.
+rho h U^2 sum_v A_v = 1. /modes/residuals is left out (docs/file-formats.md#modesh5-a-modal-model
+marks it optional): this script has no stiffness matrix to measure a backward error with.
 
 usage: write_pulsating_sphere_modes.py OUT.modes.h5
 """
