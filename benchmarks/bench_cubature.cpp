@@ -18,6 +18,7 @@
 #include "common/log.h"
 #include "modal/modal_model.h"
 #include "synthesis/nonlinear/cubature.h"
+#include "synthesis/nonlinear/element_kernel.h"
 #include "synthesis/nonlinear/nonlinear_synthesis.h"
 #include "synthesis/nonlinear/reduced_forces.h"
 #include "benchmarks/bench_util.h"
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
   {
     const ShellRemainderKernel kernel(model);
     // The stored rows: slots 3..20 (the first vertex's rows are subtracted from the other
-    // vertices' and not stored, synthesis/nonlinear/reduced_forces.cpp).
+    // vertices' and not stored, synthesis/nonlinear/cubature_remainder.cpp).
     for (int e : rule.elements)
       for (int i = 3; i < 21; ++i)
         if (kernel.element_dofs(e)[size_t(i)] >= 0) ++rows, used.push_back(kernel.element_dofs(e)[size_t(i)]);

@@ -1,6 +1,6 @@
 #pragma once
 // The mid-edge shell's director (formulas.md §5.2), shared by the shell energy
-// (modal/shell_energy.cpp) and the reduced element kernels (synthesis/nonlinear/reduced_forces.cpp), for
+// (modal/shell_energy.cpp) and the reduced element kernels (synthesis/nonlinear/element_kernel.cpp), for
 // doubles and dual numbers alike.
 #include "modal/dual.h"
 

@@ -13,8 +13,9 @@
 #include "meshes/generators.h"
 #include "modal/shell_energy.h"
 #include "modal/shell_modes.h"
+#include "synthesis/nonlinear/element_batches.h"
+#include "synthesis/nonlinear/element_kernel.h"
 #include "synthesis/nonlinear/reduced_forces.h"
-#include "synthesis/nonlinear/remainder_kernel.h"
 #include "tests/small_can_modes.h"
 
 namespace shellsound {

@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "common/h5.h"
 #include "common/log.h"
+#include "synthesis/nonlinear/element_kernel.h"
 
 namespace shellsound {
 

@@ -7,6 +7,7 @@
 #include "common/log.h"
 #include "modal/shell_energy.h"
 #include "modal/sparse_factor.h"
+#include "synthesis/nonlinear/element_kernel.h"
 #include "synthesis/nonlinear/reduced_forces.h"
 
 namespace shellsound {

@@ -1,7 +1,7 @@
 #pragma once
-// The per-element kernel of the reduced nonlinear remainder (synthesis/nonlinear/reduced_forces.h), written
+// The per-element kernel of the reduced nonlinear remainder (synthesis/nonlinear/element_kernel.h), written
 // once as a template over its arithmetic type S: double for one element at a time
-// (reduced_forces.cpp), an 8-lane AVX-512 pack for eight elements at once
+// (element_kernel.cpp), an 8-lane AVX-512 pack for eight elements at once
 // (remainder_kernel_avx512.cpp). Private to those two translation units.
 //
 // Everything here has internal linkage (unnamed namespace) on purpose: the AVX-512 translation
@@ -14,7 +14,7 @@
 // unary −, sqrt_s(S) and sincos_s(S, S&, S&).
 #include <cmath>
 
-#include "synthesis/nonlinear/reduced_forces.h"
+#include "synthesis/nonlinear/element_kernel.h"
 
 namespace shellsound {
 namespace {
@@ -255,13 +255,4 @@ S element_remainder(const ElementRestT<F>& r, const S* u, S* rho) {
 }
 
 }  // namespace
-
-// Eight elements at once (all with three flaps): u and rho hold 21 slots of eight lanes; writes
-// each lane's W_e − ½uᵀK_e u to potential and returns their sum. rho may be null. AVX-512 only
-// (remainder_kernel_avx512.cpp); the caller checks the CPU.
-double packed_element_remainder(const ElementRestT<Lane8>& rest, const Lane8* u, Lane8* rho, Lane8* potential);
-
-// Eight elements' rest data side by side (all must have three flaps).
-ElementRestT<Lane8> pack_rests(const ShellElementRest* const rests[8]);
-
 }  // namespace shellsound

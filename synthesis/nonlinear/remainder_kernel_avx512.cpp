@@ -1,13 +1,14 @@
 // The remainder's element kernel for eight elements at once, one per lane of an AVX-512 register
 // (synthesis/nonlinear/remainder_kernel.h instantiated with an 8-lane double pack). Called only on CPUs
-// that have AVX-512F (reduced_forces.cpp checks); the rest of the build targets baseline x86-64.
+// that have AVX-512F (the remainders check kHaveAvx512, row_gather_scatter.h); the rest of the
+// build targets baseline x86-64.
 // The standard and project headers are included before the target pragma, so only the code of
 // this file, all of it internal but packed_element_remainder, is compiled for AVX-512.
 #include <immintrin.h>
 
 #include <cmath>
 
-#include "synthesis/nonlinear/reduced_forces.h"
+#include "synthesis/nonlinear/element_kernel.h"
 
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512dq,fma")
