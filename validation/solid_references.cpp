@@ -87,7 +87,7 @@ double torsion_bar_hz(const Material& m, double L, double b, double h, int n) {
 }
 
 double sphere_t2_omega_a_over_cs() {
-  // (n − 1) j_n(x) − x j_{n+1}(x) = 0 with n = 2 (formulas.md §4.5), j_n by upward recurrence
+  // (n − 1) j_n(x) − x j_{n+1}(x) = 0 with n = 2 (docs/theory.md §4.5), j_n by upward recurrence
   // (stable here, x > n), bisection on [2, 3].
   auto g = [](double x) {
     const double j0 = std::sin(x) / x, j1 = std::sin(x) / (x * x) - std::cos(x) / x;
@@ -104,7 +104,7 @@ double sphere_t2_omega_a_over_cs() {
 }
 
 double sphere_s2_omega_a_over_cs(double nu) {
-  // formulas.md §4.5 (traction-free determinant): ν = 0.25, 0.29, 0.30.
+  // docs/theory.md §4.5 (traction-free determinant): ν = 0.25, 0.29, 0.30.
   static const double table[][2] = {{0.25, 2.6399}, {0.29, 2.6450}, {0.30, 2.6462}};
   for (int i = 0; i < 2; ++i)
     if (nu >= table[i][0] - 1e-12 && nu <= table[i + 1][0] + 1e-12) {

@@ -1,6 +1,6 @@
 #pragma once
 // Validation of the solid modal analysis (modal/solid_modes.h) against exact and beam-theory
-// references (formulas.md §4.4–§4.5): the free–free bar (Timoshenko bending across the thin
+// references (docs/theory.md §4.4–§4.5): the free–free bar (Timoshenko bending across the thin
 // side, axial, Saint-Venant torsion), the free solid sphere (Lamb's T₂ and S₂ multiplets), and
 // shear locking of linear against quadratic tetrahedra. Modes are identified by shape: the
 // fraction of a mode's vertex-lumped mass norm captured by a family of fields (least squares).

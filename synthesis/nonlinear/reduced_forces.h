@@ -1,5 +1,5 @@
 #pragma once
-// Reduced nonlinear internal forces of a thin shell (issue 4, item 1; formulas.md §5.3, §6.6).
+// Reduced nonlinear internal forces of a thin shell (docs/theory.md §5.3, §6.6).
 //
 // In the reduced basis U (columns in ShellEnergy's q-space: vertex displacements, then mid-edge
 // director angles) the displacement is u = U q. Each element e (a triangle: membrane + mid-edge
@@ -58,7 +58,7 @@ struct CubatureRule {
   int num_modes = 0;           // r of the basis it was trained for (modes + augmentation vectors)
   int derivative_source_modes = 0;  // > 0: the basis is modes + their modal derivatives (synthesis/nonlinear/modal_derivatives.h)
   std::vector<int> mode_index; // the basis columns' modes (as ReducedBasis::mode_index)
-  // Errors (formulas.md §6.4): on the training poses, on held-out poses at the training
+  // Errors (docs/theory.md §6.4): on the training poses, on held-out poses at the training
   // magnitude and at twice it.
   double training_error = 0, holdout_error = 0, holdout_error_2x = 0;
   // Training poses' peak vertex deflection range (m) and the shell thickness h it was set from.
