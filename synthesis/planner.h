@@ -3,6 +3,9 @@
 // `shellsound plan scene.json` prints these decisions before anything runs; `shellsound synth`
 // makes the same decisions and computes only what the cache does not already hold.
 //
+// The decisions are pure functions of what is known about each object (synthesis/planner_decisions.h);
+// the plan's time estimates are the cost models of synthesis/cost_models.h.
+//
 // Decisions and their documented thresholds (README, "Scenes and the planner"):
 // - Modes: only up to the top of the object's band, never above Nyquist, at most `mode_cap`
 //   (the lowest ones) unless effects.max_modes says otherwise. Modes above the band are never
@@ -14,10 +17,11 @@
 //   estimated under `transfer_budget_s`, and uses the monopole model otherwise (open shells'
 //   maps, two-sided screens, are validated but have no per-frequency cost model here yet).
 // - Nonlinearity ("auto"): on when the estimated peak deflection over thickness, w/h, reaches
-//   `nonlinear_threshold`. The estimate is the linear modal response at each struck vertex (each
-//   impact alone; before the modes exist, the infinite plate's drive-point estimate
-//   w = J / (8 √(D ρh))). 0.3 h: a flat plate's fundamental rises about (0.3)² × 5.3 % ≈ 0.5 %
-//   there (README, backbone: +5.29 % at w/h = 1), near the pitch difference listeners notice.
+//   `nonlinear_threshold`. The estimate (synthesis/object_strikes.h) is the linear modal response
+//   at each struck vertex (each impact alone; before the modes exist, the infinite plate's
+//   drive-point estimate w = J / (8 √(D ρh))). 0.3 h: a flat plate's fundamental rises about
+//   (0.3)² × 5.3 % ≈ 0.5 % there (README, backbone: +5.29 % at w/h = 1), near the pitch
+//   difference listeners notice.
 #include <string>
 #include <vector>
 
@@ -37,7 +41,7 @@ struct PlannerSettings {
   // NonlinearDefaultBasis.HardHitFundamentalWithinHalfAPercentOfTheFullOrder). 12 is not the
   // default: on the default scene's can it trips the energy guard at 1, 2 and 4 sub-steps alike
   // (README, "Open in synthesis"). Cost: about 2 s + 0.07 s per derivative vector on the 20k-triangle
-  // can, in the cubature stage and again in synthesis (scene_pipeline.cpp, estimate_derivative_seconds).
+  // can, in the cubature stage and again in synthesis (cost_models.cpp, estimate_derivative_seconds).
   int nonlinear_modes = 24, derivative_sources = 10;
   double cubature_tolerance = 0.1;
   int cubature_max_points = 300, cubature_poses = 120;

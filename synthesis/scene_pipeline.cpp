@@ -1,21 +1,14 @@
 #include "synthesis/scene_pipeline.h"
 
-#include <Eigen/Geometry>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <optional>
+#include <functional>
 
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
-#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "meshes/generators.h"
@@ -23,88 +16,26 @@
 #include "meshes/mesh_io.h"
 #include "modal/object_modes.h"
 #include "modal/material.h"
-#include "synthesis/contact.h"
-#include "synthesis/nonlinear/cubature.h"
+#include "synthesis/cost_models.h"
+#include "synthesis/drop_cache.h"
 #include "synthesis/drop_simulation.h"
-#include "synthesis/listener_transfer.h"
+#include "synthesis/mesh_cache.h"
+#include "synthesis/nonlinear/cubature.h"
 #include "synthesis/nonlinear/modal_derivatives.h"
-#include "synthesis/modal_synthesis.h"
 #include "synthesis/object_dynamics.h"
+#include "synthesis/object_strikes.h"
+#include "synthesis/planner_decisions.h"
+#include "synthesis/scene_render.h"
 
 namespace shellsound {
 namespace {
 
 using json = nlohmann::json;
-constexpr double kTwoPi = 2 * M_PI;
 
 std::string fmt(const char* f, double a) {
   char s[64];
   std::snprintf(s, sizeof s, f, a);
   return s;
-}
-
-// ---- rough cost models for the plan (measured on the 2-core machine, README "Scenes") ----
-double estimate_mesh_seconds(int triangles) { return 0.2 + 6e-5 * triangles; }
-// The default can (20k triangles, ~60k unknowns): 50 modes in 19 s.
-double estimate_modes_seconds(int triangles, int modes, bool solid) {
-  const double t = 19.0 * std::pow(std::max(triangles, 500) / 20000.0, 1.15) * std::pow(std::max(modes, 10) / 50.0, 0.6);
-  return solid ? 10 * t : t;
-}
-// Modal derivatives (synthesis/nonlinear/modal_derivatives.h): a factorization, then per derivative vector
-// four passes of the element kernel (its right-hand side) and one solve; default can (20k
-// triangles, 2026-12-15, load 1.2-2): 55 vectors in a few seconds, about 2 s + 0.07 s per vector.
-// The cubature stage computes them, and synthesis again (attach_nonlinear_remainder rebuilds the
-// basis the rule was trained on).
-double estimate_derivative_seconds(int triangles, int vectors) { return (2.0 + 0.07 * vectors) * (triangles / 20000.0); }
-// Cubature: the derivatives, then training, which grows with the basis size and the point budget
-// (default can, 300 points, 120 poses: basis 34 in 1.7 s, 60 in 5.1 s, 79 in 11.2 s).
-double estimate_cubature_seconds(int triangles, int basis, int vectors, int points) {
-  return 3.0 + estimate_derivative_seconds(triangles, vectors) +
-         6e-6 * double(basis) * basis * points * std::pow(triangles / 20000.0, 0.3);
-}
-double estimate_map_seconds(bool closed) { return closed ? 30.0 : 120.0; }
-// Linear: about 1e9 mode-samples per second (AVX2); nonlinear: the remainder's cubature costs
-// about 2e-8 s per basis column and point per sample, and the cubature at tolerance 0.1 keeps about
-// basis + 20 points (default can: 48 for basis 34, 83 for 60, 101 for 79), plus rebuilding the
-// derivatives (estimate_derivative_seconds).
-double estimate_synthesis_seconds(int modes, double audio_seconds, int channels, int sample_rate, double nonlinear_cost) {
-  return channels * modes * audio_seconds * sample_rate / 1e9 + nonlinear_cost * audio_seconds * sample_rate;
-}
-
-// A cached mesh: "SSMESH01", int64 vertices, triangles, closed, the vertices (doubles), the
-// triangles (int32), then the 64 hex digits of the SHA-256 of everything before them.
-void write_cached_mesh(const TriMesh& m, bool closed, const std::string& path) {
-  std::string bytes = "SSMESH01";
-  auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
-  const std::int64_t head[3] = {m.num_vertices(), m.num_triangles(), closed ? 1 : 0};
-  put(head, sizeof head);
-  put(m.vertices.data(), sizeof(double) * size_t(m.vertices.size()));
-  put(m.triangles.data(), sizeof(int) * size_t(m.triangles.size()));
-  bytes += sha256_hex(bytes);
-  write_text_atomically(path, bytes);  // the bytes as they are
-}
-
-TriMesh read_cached_mesh(const std::string& path, bool* closed) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t head = 8 + 3 * sizeof(std::int64_t);
-  if (bytes.size() < head + 64 || bytes.compare(0, 8, "SSMESH01") != 0)
-    throw std::runtime_error(path + ": not a cached mesh");
-  std::int64_t h[3];
-  std::memcpy(h, bytes.data() + 8, sizeof h);
-  if (h[0] < 0 || h[1] < 0 || bytes.size() != head + size_t(h[0]) * 3 * sizeof(double) + size_t(h[1]) * 3 * sizeof(int) + 64)
-    throw std::runtime_error(path + ": truncated cached mesh");
-  if (sha256_hex(bytes.substr(0, bytes.size() - 64)) != bytes.substr(bytes.size() - 64))
-    throw std::runtime_error(path + ": cached mesh fails its checksum");
-  TriMesh m;
-  m.vertices.resize(Eigen::Index(h[0]), 3);
-  m.triangles.resize(Eigen::Index(h[1]), 3);
-  std::memcpy(m.vertices.data(), bytes.data() + head, size_t(h[0]) * 3 * sizeof(double));
-  std::memcpy(m.triangles.data(), bytes.data() + head + size_t(h[0]) * 3 * sizeof(double), size_t(h[1]) * 3 * sizeof(int));
-  if (m.triangles.size() && (m.triangles.minCoeff() < 0 || m.triangles.maxCoeff() >= m.num_vertices()))
-    throw std::runtime_error(path + ": cached mesh has triangle indices out of range");
-  *closed = h[2] != 0;
-  return m;
 }
 
 // The sphere a generated shape lies in, from its parameters (the generators' placement in
@@ -123,11 +54,10 @@ void generator_sphere(const SceneMesh& mesh, Eigen::Vector3d& c, double& R) {
   else R = 0;
 }
 
-// Everything about one object, filled in stage by stage.
-struct ObjectState {
-  const SceneObject* spec = nullptr;
+// Everything about one object, filled in stage by stage: what its sound is rendered from
+// (ObjectArtifacts), and what the pipeline needs to obtain it and to decide about it.
+struct ObjectState : ObjectArtifacts {
   int index = 0;
-  std::string where;            // "/objects/i"
   Material material;
   bool shell = true;
   std::string mesh_key, modes_key;
@@ -135,41 +65,16 @@ struct ObjectState {
   bool closed = false;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double bounding_radius = 0;
-  double band_lo = 0, band_top = 0;
+  double band_top = 0;
   int mode_cap = 0;
-  std::shared_ptr<ModalModel> model;   // the object's modes (all computed)
-  // Impacts on this object, resolved.
-  struct Strike {
-    double time = 0;
-    int vertex = 0;
-    Eigen::Vector3d J = Eigen::Vector3d::Zero();
-    ContactModel contact;
-    std::string source;
-  };
-  std::vector<Strike> strikes;
-  std::optional<DropResult> drop;
   bool drops_done = false;
-  bool nonlinear = false;
-  std::string nonlinear_reason, transfer, transfer_reason;
-  double peak_w_over_h = 0;
-  std::vector<int> mapped;             // modes that get FFAT maps
-  std::shared_ptr<acoustics::FfatMaps> maps;   // for `mapped` (or, v1, for all modes)
-  std::shared_ptr<ModalModel> mapped_model;    // the model the maps belong to
-  std::shared_ptr<CubatureRule> cubature;
-  int nonlinear_modes = 0;
+  // What the decisions read once the modes and every impact are known (decide_effects).
+  bool impacts_known = false;
+  std::vector<double> mode_energies;   // ½ Σ (J_i S(ω_i))² per mode
+  double modal_peak_over_thickness = 0;  // shells: the linear modal response's peak w/h
+  NonlinearDecision nonlinear_decision;  // its reason and estimate (`nonlinear` may be forced on)
+  std::string transfer_reason;
 };
-
-Eigen::Vector3d vertex_normal(const TriMesh& m, int v) {
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (int t = 0; t < m.num_triangles(); ++t)
-    for (int c = 0; c < 3; ++c)
-      if (m.triangles(t, c) == v) {
-        const Eigen::Vector3d a = m.vertices.row(m.triangles(t, 0)), b = m.vertices.row(m.triangles(t, 1)),
-                              d = m.vertices.row(m.triangles(t, 2));
-        n += (b - a).cross(d - a);  // area-weighted
-      }
-  return n.norm() > 0 ? n.normalized() : Eigen::Vector3d(0, 0, 1);
-}
 
 json material_json(const Material& m) {
   return {{"E", m.youngs_modulus}, {"nu", m.poisson_ratio}, {"rho", m.density}, {"h", m.thickness},
@@ -197,7 +102,7 @@ class Pipeline {
     }
     stage("modes", [&] { for (auto& o : objects_) obtain_modes(o); });
     stage("drops", [&] { for (auto& o : objects_) simulate_drops(o); });
-    stage("impacts", [&] { for (auto& o : objects_) resolve_strikes(o), decide_effects(o); });
+    stage("impacts", [&] { for (auto& o : objects_) obtain_strikes(o), decide_effects(o); });
     stage("cubature", [&] { for (auto& o : objects_) obtain_cubature(o); });
     stage("transfer", [&] { for (auto& o : objects_) obtain_maps(o); });
     stage("synthesis", [&] { synthesize(); });
@@ -244,10 +149,10 @@ class Pipeline {
         }
         o.mesh_key = artifact_key("mesh", src);
       }
-      const double nyquist = 0.5 * scene_.sample_rate;
-      o.band_lo = s.effects.band_lo;
-      o.band_top = s.effects.band_hi > 0 ? std::min(s.effects.band_hi, nyquist) : nyquist;
-      o.mode_cap = s.effects.max_modes > 0 ? s.effects.max_modes : set_.mode_cap;
+      const ModeSelection modes = select_modes(facts_of(o), set_);
+      o.band_lo = modes.band_lo_hz;
+      o.band_top = modes.band_top_hz;
+      o.mode_cap = modes.mode_cap;
       objects_.push_back(std::move(o));
     }
   }
@@ -388,13 +293,7 @@ class Pipeline {
                                mesh_hit ? 0 : estimate_mesh_seconds(tris)});
         o.modes_key = modes_key(o);
         const bool cached = cache_.contains("modes", o.modes_key, "modes.h5");
-        const std::string detail = "modes below " + fmt("%.0f", o.band_top) + " Hz, at most " + std::to_string(o.mode_cap) +
-                                   (o.shell ? " (thin shell, mid-edge bending)" : " (solid, P2 tetrahedra)");
-        std::string reason = s.effects.band_hi > 0 ? "the object's band tops at " + fmt("%.0f", s.effects.band_hi) + " Hz"
-                                                   : "no band given: up to Nyquist";
-        reason += s.effects.max_modes > 0 ? "; effects.max_modes" : "; the planner's mode cap " + std::to_string(set_.mode_cap);
-        plan_.steps.push_back({s.name, "modes", cached ? "cached" : "compute", detail, reason,
-                               cached ? 0 : estimate_modes_seconds(tris, o.mode_cap, !o.shell)});
+        plan_.steps.push_back(cached_if(plan_modes(facts_of(o), set_), cached));
         if (cached) load_cached_modes(o);
       }
       for (size_t j = 0; j < scene_.drops.size(); ++j)
@@ -403,7 +302,8 @@ class Pipeline {
                               cache_.contains("drop", drop_key(o, j), "drop.json");
           plan_.steps.push_back({s.name, "drop", cached ? "cached" : "compute",
                                  "Bullet, from " + fmt("%.3g", scene_.drops[j].height) + " m",
-                                 "the scene drops it: contacts become impacts", cached ? 0 : 0.5 + 0.1 * scene_.duration});
+                                 "the scene drops it: contacts become impacts",
+                                 cached ? 0 : estimate_drop_seconds(scene_.duration)});
         }
       // Effects that depend on the modes (and impacts) are decided now when the modes are cached.
       // Effects that depend on the impacts are decided now when the modes (and the drop) are cached.
@@ -416,29 +316,26 @@ class Pipeline {
         if (know_impacts) simulate_drops(o);  // loads the cached drop
       }
       if (know_modes && know_impacts) {
-        resolve_strikes(o);
+        obtain_strikes(o);
         decide_effects(o);
       } else {
         decide_effects_before_modes(o);
       }
-      plan_nonlinear_and_transfer(o, know_modes && know_impacts);
+      plan_nonlinear_and_transfer(o);
     }
-    double audio_modes = 0;
-    for (const auto& o : objects_) audio_modes += o.model ? o.model->num_modes() : o.mode_cap;
-    double nonlinear_cost = 0, rebuild_seconds = 0;  // s per sample; s
+    SynthesisFacts synthesis;
+    synthesis.listeners = int(scene_.listeners.size());
+    synthesis.sample_rate = scene_.sample_rate;
+    synthesis.duration_s = scene_.duration;
     for (const auto& o : objects_)
-      if (o.nonlinear) {
-        const int vectors = set_.derivative_sources * (set_.derivative_sources + 1) / 2, basis = set_.nonlinear_modes + vectors;
-        nonlinear_cost += 2e-8 * basis * std::min(set_.cubature_max_points, basis + 20);
-        rebuild_seconds += estimate_derivative_seconds(o.surface.num_triangles(), vectors);
-      }
-    plan_.steps.push_back({"", "synthesis", "compute",
-                           std::to_string(scene_.listeners.size()) + " listener(s), " + fmt("%.3g", scene_.duration) + " s at " +
-                               std::to_string(scene_.sample_rate) + " Hz",
-                           "the sound is always rendered (it depends on the listener)",
-                           rebuild_seconds + estimate_synthesis_seconds(int(audio_modes), scene_.duration,
-                                                                        int(scene_.listeners.size()), scene_.sample_rate,
-                                                                        nonlinear_cost)});
+      synthesis.objects.push_back({expected_modes(facts_of(o), set_), o.surface.num_triangles(), o.nonlinear});
+    plan_.steps.push_back(plan_synthesis(synthesis, set_));
+  }
+
+  // A step whose artifact the cache holds costs nothing.
+  static PlanStep cached_if(PlanStep step, bool cached) {
+    if (cached) step.action = "cached", step.estimated_seconds = 0;
+    return step;
   }
 
   bool has_drop(const std::string& name) const {
@@ -461,122 +358,76 @@ class Pipeline {
     }
   }
 
-  void decide_effects_before_modes(ObjectState& o) {
+  // ---- the decisions (synthesis/planner_decisions.h) over what is known of the object so far ----
+  ObjectFacts facts_of(const ObjectState& o) const {
     const SceneObject& s = *o.spec;
-    if (s.effects.nonlinear == "auto" && !opt_.force_linear) {
-      if (!o.shell) {
-        o.nonlinear = false;
-        o.nonlinear_reason = "solids are synthesized linearly";
-        return;
-      }
-      // Infinite-plate drive point: the velocity jumps by J Y with the real mobility
-      // Y = 1 / (8 √(D ρh)), so the displacement under an impulse steps to w = J / (8 √(D ρh)).
-      const Material& m = o.material;
-      const double h = m.thickness, D = m.youngs_modulus * h * h * h / (12 * (1 - m.poisson_ratio * m.poisson_ratio));
+    ObjectFacts f;
+    f.name = s.name;
+    f.shell = o.shell;
+    f.closed = o.closed;
+    f.triangles = o.surface.num_triangles();
+    f.from_artifacts = s.from_artifacts();
+    f.artifacts_ffat = s.ffat;
+    f.artifacts_cubature = s.cubature;
+    f.artifacts_transfer = s.transfer;
+    f.artifacts_nonlinear = s.nonlinear;
+    f.has_cubature = o.cubature != nullptr;
+    f.nonlinear = s.effects.nonlinear;
+    f.transfer = s.effects.transfer;
+    f.band_lo_hz = s.effects.band_lo;
+    f.band_hi_hz = s.effects.band_hi;
+    f.max_modes = s.effects.max_modes;
+    f.sample_rate = scene_.sample_rate;
+    f.dropped = has_drop(s.name);
+    f.force_linear = opt_.force_linear;
+    f.force_monopole = opt_.force_monopole;
+    if (o.model) {
+      f.modes_known = true;
+      for (int i = 0; i < o.model->num_modes(); ++i) f.frequencies_hz.push_back(o.model->frequency_hz(i));
+    }
+    if (o.impacts_known) {
+      f.impacts_known = true;
+      f.mode_energies = o.mode_energies;
+      f.peak_deflection_over_thickness = o.modal_peak_over_thickness;
+    }
+    return f;
+  }
+
+  void apply(ObjectState& o, const NonlinearDecision& d) {
+    o.nonlinear = d.on;
+    o.nonlinear_decision = d;
+  }
+
+  void apply(ObjectState& o, const TransferDecision& d) {
+    o.transfer = d.model;
+    o.transfer_reason = d.reason;
+  }
+
+  void decide_effects_before_modes(ObjectState& o) {
+    ObjectFacts f = facts_of(o);
+    if (reads_infinite_plate_estimate(f)) {
       double w = 0;
       for (const auto& imp : scene_.impacts)
-        if (imp.object == s.name) w = std::max(w, estimated_impulse(o, imp) / (8 * std::sqrt(D * m.density * h)));
-      o.peak_w_over_h = w / h;
-      o.nonlinear = o.peak_w_over_h >= set_.nonlinear_threshold;
-      o.nonlinear_reason = "estimated peak deflection " + fmt("%.3g", o.peak_w_over_h) + " h (infinite-plate estimate" +
-                           (has_drop(s.name) ? "; the drop's impacts are not known yet" : "") + ") " +
-                           (o.nonlinear ? ">= " : "< ") + fmt("%.2g", set_.nonlinear_threshold) + " h";
+        if (imp.object == o.spec->name)
+          w = std::max(w, infinite_plate_deflection(o.material, estimated_impulse(imp, o.material, o.shell)));
+      f.peak_deflection_over_thickness = w / o.material.thickness;
     }
+    apply(o, decide_nonlinear(f, set_));
   }
 
-  // J of a scene impact before the modes are known (speed-based impacts through the contact).
-  double estimated_impulse(const ObjectState& o, const SceneImpact& imp) const {
-    if (imp.has_impulse_vector || (imp.impulse_magnitude == 0 && imp.speed == 0)) return imp.impulse.norm();
-    if (imp.impulse_magnitude > 0) return imp.impulse_magnitude;
-    const Material ball = load_material(imp.impactor.material);
-    const double mass = imp.impactor.mass > 0 ? imp.impactor.mass : ball.density * 4.0 / 3.0 * M_PI * std::pow(imp.impactor.radius, 3);
-    return ball_contact(mass, imp.impactor.radius, ball, o.material, o.shell ? o.material.thickness : 0.0, imp.speed).impulse;
-  }
-
-  void plan_nonlinear_and_transfer(ObjectState& o, bool decided) {
-    const SceneObject& s = *o.spec;
-    const int tris = o.surface.num_triangles();
-    // Nonlinearity.
-    std::string nl_action = o.nonlinear ? "compute" : "skip";
-    std::string nl_reason;
-    if (opt_.force_linear) nl_reason = "--compare variant: linear";
-    else if (s.effects.nonlinear == "on") nl_reason = "effects.nonlinear is \"on\"";
-    else if (s.effects.nonlinear == "off") nl_reason = "effects.nonlinear is \"off\"";
-    else nl_reason = o.nonlinear_reason + (decided ? "" : " (decided again once the modes and impacts are known)");
-    if (s.effects.nonlinear == "on" && !opt_.force_linear) o.nonlinear = true;
-    if (s.from_artifacts()) {
-      plan_.steps.push_back({s.name, "nonlinear", o.nonlinear ? "use" : "skip",
-                             o.nonlinear ? s.cubature : "linear modal synthesis", nl_reason, 0});
-    } else {
-      const int r = std::min(set_.nonlinear_modes, o.model ? o.model->num_modes() : o.mode_cap);
-      const int basis = r + set_.derivative_sources * (set_.derivative_sources + 1) / 2;
-      std::string key;
-      bool cached = false;
-      if (o.model) {
-        key = cubature_key(o, r);
-        cached = cache_.contains("cubature", key, "cubature.h5");
-      }
-      plan_.steps.push_back({s.name, "cubature", o.nonlinear ? (cached ? "cached" : "compute") : "skip",
-                             o.nonlinear ? std::to_string(r) + " modes + " +
-                                               std::to_string(basis - r) + " modal derivatives, at most " +
-                                               std::to_string(set_.cubature_max_points) + " points"
-                                         : "linear modal synthesis",
-                             nl_reason,
-                             o.nonlinear && !cached ? estimate_cubature_seconds(tris, basis, basis - r, set_.cubature_max_points) : 0});
-    }
-    // Transfer.
-    decide_transfer(o);
-    if (s.from_artifacts()) {
-      plan_.steps.push_back({s.name, "transfer", "use", o.transfer == "ffat" ? s.ffat : o.transfer, o.transfer_reason, 0});
-      return;
-    }
-    if (o.transfer != "ffat") {
-      plan_.steps.push_back({s.name, "transfer", "skip", o.transfer + " model", o.transfer_reason, 0});
-      return;
-    }
-    const int n_maps = decided ? int(o.mapped.size()) : (o.model ? o.model->num_modes() : o.mode_cap);
-    bool cached = false;
-    if (decided) cached = cache_.contains("ffat", ffat_key(o), "ffat.h5");
-    plan_.steps.push_back({s.name, "transfer", cached ? "cached" : "compute",
-                           "FFAT maps (preset " + set_.transfer_preset + ") for " + std::to_string(n_maps) + " modes" +
-                               (decided ? "" : " at most (the modes excited within " + fmt("%.0f", -set_.excitation_db) +
-                                                   " dB of the strongest: decided once the modes exist)"),
-                           o.transfer_reason, cached ? 0 : n_maps * estimate_map_seconds(o.closed)});
-  }
-
-  void decide_transfer(ObjectState& o) {
-    const SceneObject& s = *o.spec;
-    if (opt_.force_monopole) {
-      o.transfer = "monopole", o.transfer_reason = "--compare variant: monopole";
-      return;
-    }
-    if (s.from_artifacts()) {
-      o.transfer = !s.transfer.empty() ? s.transfer : (s.ffat.empty() ? "monopole" : "ffat");
-      o.transfer_reason = "the scene names the transfer model" + std::string(s.ffat.empty() ? "" : " and its maps");
-      return;
-    }
-    if (s.effects.transfer != "auto") {
-      o.transfer = s.effects.transfer;
-      o.transfer_reason = "effects.transfer is \"" + s.effects.transfer + "\"";
-      return;
-    }
-    const int n = o.model ? int(o.mapped.empty() ? o.model->num_modes() : o.mapped.size()) : o.mode_cap;
-    const double est = n * estimate_map_seconds(o.closed);
-    if (!o.closed) {
-      o.transfer = "monopole";
-      o.transfer_reason = "auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk) "
-                          "cost 15-150 s per mode on the default can, rising with frequency, and the planner has no "
-                          "per-frequency cost model for them yet (README, \"Acoustic transfer\"); ask for "
-                          "\"transfer\": \"ffat\" to compute them. The monopole model is Harmonic Shells' comparison "
-                          "model: its level is one arbitrary constant";
-    } else if (est > set_.transfer_budget_s) {
-      o.transfer = "monopole";
-      o.transfer_reason = "auto: maps estimated at " + fmt("%.0f", est) + " s, over the " +
-                          fmt("%.0f", set_.transfer_budget_s) + " s budget (the monopole model's level is one arbitrary constant)";
-    } else {
-      o.transfer = "ffat";
-      o.transfer_reason = "auto: a closed object, maps estimated at " + fmt("%.0f", est) + " s";
-    }
+  // The nonlinear and transfer decisions as the plan states them, with the cubature and the maps
+  // they ask for (found in the cache only once the modes, and for the maps the impacts, are known).
+  void plan_nonlinear_and_transfer(ObjectState& o) {
+    const ObjectFacts f = facts_of(o);
+    const NonlinearPlan nonlinear = plan_nonlinear(f, o.nonlinear_decision, set_);
+    o.nonlinear = nonlinear.on;
+    const bool cubature_cached = !f.from_artifacts && o.model && nonlinear.on &&
+                                 cache_.contains("cubature", cubature_key(o, nonlinear.modes), "cubature.h5");
+    plan_.steps.push_back(cached_if(nonlinear.step, cubature_cached));
+    apply(o, decide_transfer(f, set_));
+    const bool maps_cached = !f.from_artifacts && o.transfer == "ffat" && f.impacts_known &&
+                             cache_.contains("ffat", ffat_key(o), "ffat.h5");
+    plan_.steps.push_back(cached_if(plan_transfer(f, {o.transfer, o.transfer_reason}, set_), maps_cached));
   }
 
   // ---- modes ----
@@ -612,13 +463,11 @@ class Pipeline {
              "raise effects.band's top or the sample rate, or check the object's size, units and material");
       fail(o.where, "object '" + s.name + "': " + e.problem(), e.fix());
     }
-    if (o.model->num_modes() >= o.mode_cap)
-      result_.warnings.push_back(s.name + ": the mode cap (" + std::to_string(o.mode_cap) + ") ends the modes at " +
-                                 fmt("%.0f", o.model->frequency_hz(o.model->num_modes() - 1)) + " Hz, below the band's top " +
-                                 fmt("%.0f", o.band_top) + " Hz (raise effects.max_modes for more)");
+    const std::string cap_warning = mode_cap_warning(facts_of(o), set_);
+    if (!cap_warning.empty()) result_.warnings.push_back(cap_warning);
   }
 
-  // ---- drops ----
+  // ---- drops (Bullet; cached like every other precomputation) ----
   // The drop's key: the object's shape and material, everything about the drop, the window.
   std::string drop_key(const ObjectState& o, size_t j) const {
     const SceneDrop& d = scene_.drops[j];
@@ -631,51 +480,6 @@ class Pipeline {
                                  {"friction", d.friction}, {"release", d.time}, {"window", scene_.duration - d.time}});
   }
 
-  static json drop_json(const DropResult& r) {
-    auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
-    json impacts = json::array(), poses = json::array();
-    for (const auto& i : r.impacts)
-      impacts.push_back({{"time", i.time}, {"vertex", i.vertex}, {"impulse_body", vec(i.impulse_body)},
-                         {"impulse_world", vec(i.impulse_world)}, {"point_world", vec(i.point_world)},
-                         {"approach_speed", i.approach_speed}});
-    for (const auto& p : r.poses)
-      poses.push_back({{"time", p.time}, {"rotation", std::vector<double>(p.rotation.data(), p.rotation.data() + 9)},
-                       {"translation", vec(p.translation)}});
-    return {{"impacts", impacts}, {"poses", poses}, {"contact_impulse", vec(r.contact_impulse)},
-            {"gravity_impulse", vec(r.gravity_impulse)}, {"momentum_change", vec(r.momentum_change)},
-            {"contact_angular_impulse", vec(r.contact_angular_impulse)},
-            {"angular_momentum_change", vec(r.angular_momentum_change)}, {"raw_contacts", r.raw_contacts},
-            {"merged", r.merged}, {"resting_dropped", r.resting_dropped}, {"steps", r.steps}};
-  }
-
-  static DropResult drop_from_json(const json& j) {
-    auto vec = [](const json& a) { return Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); };
-    DropResult r;
-    for (const auto& i : j.at("impacts"))
-      r.impacts.push_back({i.at("time").get<double>(), i.at("vertex").get<int>(), vec(i.at("impulse_body")),
-                           vec(i.at("impulse_world")), vec(i.at("point_world")), i.at("approach_speed").get<double>()});
-    for (const auto& p : j.at("poses")) {
-      BodyPose b;
-      b.time = p.at("time").get<double>();
-      const std::vector<double> R = p.at("rotation").get<std::vector<double>>();
-      if (R.size() != 9) throw std::runtime_error("a pose's rotation is not 3x3");
-      b.rotation = Eigen::Map<const Eigen::Matrix3d>(R.data());
-      b.translation = vec(p.at("translation"));
-      r.poses.push_back(b);
-    }
-    r.contact_impulse = vec(j.at("contact_impulse"));
-    r.gravity_impulse = vec(j.at("gravity_impulse"));
-    r.momentum_change = vec(j.at("momentum_change"));
-    r.contact_angular_impulse = vec(j.at("contact_angular_impulse"));
-    r.angular_momentum_change = vec(j.at("angular_momentum_change"));
-    r.raw_contacts = j.at("raw_contacts").get<int>();
-    r.merged = j.at("merged").get<int>();
-    r.resting_dropped = j.at("resting_dropped").get<int>();
-    r.steps = j.at("steps").get<int>();
-    return r;
-  }
-
-  // ---- drops (Bullet; cached like every other precomputation) ----
   void simulate_drops(ObjectState& o) {
     if (o.drops_done) return;
     o.drops_done = true;
@@ -685,9 +489,7 @@ class Pipeline {
       if (!o.shell) fail("/drops/" + std::to_string(j), "drops of solids are not supported yet", "drop a shell object");
       const std::string key = drop_key(o, j);
       std::function<std::shared_ptr<DropResult>(const std::string&)> load = [](const std::string& p) {
-        std::ifstream in(p);
-        if (!in) throw std::runtime_error(p + ": cannot read");
-        return std::make_shared<DropResult>(drop_from_json(json::parse(in)));
+        return std::make_shared<DropResult>(read_cached_drop(p));
       };
       std::function<std::shared_ptr<DropResult>()> compute = [&]() {
         const RigidBodyInertia inertia = shell_inertia(o.surface, o.material.density * o.material.thickness);
@@ -703,9 +505,7 @@ class Pipeline {
         return std::make_shared<DropResult>(simulate_drop(o.surface, inertia, spec, scene_.duration - d.time, 1.0 / 200));
       };
       std::function<void(const std::shared_ptr<DropResult>&, const std::string&)> store =
-          [](const std::shared_ptr<DropResult>& r, const std::string& p) {
-            write_text_atomically(p, drop_json(*r).dump());  // doubles round-trip exactly
-          };
+          [](const std::shared_ptr<DropResult>& r, const std::string& p) { write_cached_drop(*r, p); };
       const std::shared_ptr<DropResult> r = cache_.get<std::shared_ptr<DropResult>>(o.spec->name, "drop", key, "drop.json", load, compute, store);
       o.drop = *r;
       result_.warnings.push_back(o.spec->name + ": the drop gave " + std::to_string(r->impacts.size()) + " impacts from " +
@@ -714,131 +514,25 @@ class Pipeline {
     }
   }
 
-  // ---- impacts: vertex, impulse vector, contact model ----
-  void resolve_strikes(ObjectState& o) {
+  // ---- impacts, and the decisions that need them and the modes ----
+  void obtain_strikes(ObjectState& o) {
     if (!o.strikes.empty()) return;
-    const ModalModel& model = *o.model;
-    for (size_t j = 0; j < scene_.impacts.size(); ++j) {
-      const SceneImpact& imp = scene_.impacts[j];
-      if (imp.object != o.spec->name) continue;
-      ObjectState::Strike st;
-      st.source = "impact " + std::to_string(j);
-      st.vertex = imp.has_position ? nearest_vertex(model.mesh, imp.position)
-                                   : (o.shell || o.spec->from_artifacts()
-                                          ? imp.vertex
-                                          : nearest_vertex(model.mesh, o.surface.vertices.row(imp.vertex)));
-      const Eigen::Vector3d dir = imp.has_direction ? imp.direction : Eigen::Vector3d(-vertex_normal(model.mesh, st.vertex));
-      const bool ideal_default = o.spec->from_artifacts() && imp.speed == 0;
-      const double h = o.shell ? model.material.thickness : 0.0;
-      // A vector impulse (also when the impact was built in code with only `impulse` set).
-      const bool vector_given = imp.has_impulse_vector || (imp.impulse_magnitude == 0 && imp.speed == 0);
-      double J = vector_given ? imp.impulse.norm() : imp.impulse_magnitude;
-      const Material ball = load_material(imp.impactor.material);
-      const double mass =
-          imp.impactor.mass > 0 ? imp.impactor.mass : ball.density * 4.0 / 3.0 * M_PI * std::pow(imp.impactor.radius, 3);
-      if (imp.speed > 0) {
-        st.contact = ball_contact(mass, imp.impactor.radius, ball, model.material, h, imp.speed);
-        J = st.contact.impulse;
-      } else if (imp.contact_duration >= 0) {
-        st.contact = half_sine_contact(J, imp.contact_duration);
-      } else if (ideal_default || !(J > 0)) {
-        st.contact = half_sine_contact(J, 0.0);  // v1: ideal impulses
-      } else {
-        st.contact = ball_contact_for_impulse(mass, imp.impactor.radius, ball, model.material, h, J);
-      }
-      st.J = vector_given ? imp.impulse : Eigen::Vector3d(J * dir);
-      st.time = imp.time;
-      o.strikes.push_back(st);
-    }
-    if (o.drop) {
-      for (const auto& di : o.drop->impacts) {
-        ObjectState::Strike st;
-        st.source = "drop";
-        st.vertex = di.vertex;
-        st.J = di.impulse_body;
-        st.time = di.time;
-        // A ground contact: the object (mass M ≫ nothing) meets a rigid floor; Hertz between the
-        // object's material and a steel floor at the approach speed, with the shell's yield.
-        const Material floor = load_material("steel");
-        st.contact = ball_contact_for_impulse(std::max(1e-6, di.impulse_world.norm() / std::max(di.approach_speed, 1e-3) / 2),
-                                              0.01, floor, model.material, o.shell ? model.material.thickness : 0.0,
-                                              di.impulse_world.norm());
-        if (st.J.norm() > 0) o.strikes.push_back(st);
-      }
-      std::sort(o.strikes.begin(), o.strikes.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
-    }
-  }
-
-  std::vector<ModalImpulse> modal_impulses(const ObjectState& o, const ModalModel& model) const {
-    std::vector<ModalImpulse> out;
-    for (const auto& st : o.strikes) {
-      ModalImpulse m = modal_impulse(model, st.vertex, st.J, st.time + st.contact.centroid);
-      for (int i = 0; i < model.num_modes(); ++i) m.modal[i] *= st.contact.spectrum(std::sqrt(std::max(model.eigenvalues[i], 0.0)));
-      out.push_back(m);
-    }
-    return out;
-  }
-
-  // Peak |u| at each struck vertex under its impact alone, from the linear modal response
-  //   u(t) = Σ_i φ_i(v) J_i S(ω_i) e^{−d_i t/2} sin(ω_d,i t) / ω_d,i,
-  // sampled at 32 points per period of the highest mode (a sampled sinusoid's peak is then within
-  // 1 − cos(π/32) = 0.5 %) over 20 periods of the lowest, at least 50 ms (modes beat: the
-  // largest excursion is rarely in the first period).
-  double peak_deflection(const ObjectState& o) const {
-    const ModalModel& m = *o.model;
-    if (m.num_modes() == 0) return 0;
-    const Eigen::VectorXd d = modal_damping(m, nullptr, false);
-    const double w_lo = std::sqrt(std::max(m.eigenvalues[0], 1e-12)), w_hi = std::sqrt(std::max(m.eigenvalues.maxCoeff(), 1e-12));
-    const double dt = kTwoPi / w_hi / 32, T = std::min(0.5, std::max(0.05, 20 * kTwoPi / w_lo));
-    const int steps = int(std::min(4e5, std::ceil(T / dt)));
-    double peak = 0;
-    for (const auto& st : o.strikes) {
-      std::vector<Eigen::Vector3d> a;  // per mode: φ_i(v) J_i S / ω_d
-      std::vector<double> wd, half_d;
-      for (int i = 0; i < m.num_modes(); ++i) {
-        const double w = std::sqrt(std::max(m.eigenvalues[i], 0.0)), disc = w * w - 0.25 * d[i] * d[i];
-        if (disc <= 0) continue;
-        const Eigen::Vector3d phi = m.shapes[size_t(i)].row(st.vertex).transpose();
-        const double Ji = phi.dot(st.J) * st.contact.spectrum(w);
-        wd.push_back(std::sqrt(disc));
-        half_d.push_back(0.5 * d[i]);
-        a.push_back(phi * Ji / wd.back());
-      }
-      for (int k = 1; k <= steps; ++k) {
-        const double t = k * dt;
-        Eigen::Vector3d u = Eigen::Vector3d::Zero();
-        for (size_t i = 0; i < a.size(); ++i) u += a[i] * (std::exp(-half_d[i] * t) * std::sin(wd[i] * t));
-        peak = std::max(peak, u.norm());
-      }
-    }
-    return peak;
+    o.strikes = resolve_strikes(scene_.impacts, o.spec->name, *o.model, o.surface, o.shell, o.spec->from_artifacts(),
+                                o.drop ? &*o.drop : nullptr);
   }
 
   void decide_effects(ObjectState& o) {
-    const SceneObject& s = *o.spec;
     const ModalModel& m = *o.model;
     // Excitation: the modes' impulse energies ½ Σ (J_i S_i)², listener-independent.
     Eigen::VectorXd energy = Eigen::VectorXd::Zero(m.num_modes());
-    for (const auto& imp : modal_impulses(o, m)) energy += 0.5 * imp.modal.array().square().matrix();
-    o.mapped.clear();
-    const double top = energy.size() ? energy.maxCoeff() : 0;
-    for (int i = 0; i < m.num_modes(); ++i)
-      if (top > 0 && energy[i] >= top * std::pow(10.0, set_.excitation_db / 10) && m.frequency_hz(i) >= o.band_lo)
-        o.mapped.push_back(i);
-    if (!o.shell || s.from_artifacts()) {
-      o.nonlinear = (s.nonlinear || s.effects.nonlinear == "on") && !opt_.force_linear && (o.cubature || !s.from_artifacts());
-      o.nonlinear_reason = s.from_artifacts() ? "as the scene says" : "solids are synthesized linearly";
-      return;
-    }
-    o.peak_w_over_h = peak_deflection(o) / m.material.thickness;
-    if (s.effects.nonlinear == "auto" && !opt_.force_linear) {
-      o.nonlinear = o.peak_w_over_h >= set_.nonlinear_threshold;
-      o.nonlinear_reason = "peak deflection " + fmt("%.3g", o.peak_w_over_h) + " h (linear modal response at the struck vertex) " +
-                           (o.nonlinear ? ">= " : "< ") + fmt("%.2g", set_.nonlinear_threshold) + " h";
-    } else {
-      o.nonlinear = s.effects.nonlinear == "on" && !opt_.force_linear;
-      o.nonlinear_reason = "effects.nonlinear is \"" + s.effects.nonlinear + "\"";
-    }
+    for (const auto& imp : modal_impulses(o.strikes, m)) energy += 0.5 * imp.modal.array().square().matrix();
+    o.mode_energies.assign(energy.data(), energy.data() + energy.size());
+    if (o.shell && !o.spec->from_artifacts())
+      o.modal_peak_over_thickness = linear_peak_deflection(m, o.strikes) / m.material.thickness;
+    o.impacts_known = true;
+    const ObjectFacts f = facts_of(o);
+    o.mapped = excited_modes(f, set_);
+    apply(o, decide_nonlinear(f, set_));
   }
 
   // ---- cubature ----
@@ -852,7 +546,7 @@ class Pipeline {
     const SceneObject& s = *o.spec;
     if (!o.nonlinear) return;
     if (s.from_artifacts()) return;  // loaded with the modes
-    const int r = std::min(set_.nonlinear_modes, o.model->num_modes());
+    const int r = coupled_modes(facts_of(o), set_);
     const std::string key = cubature_key(o, r);
     const ModalModel& model = *o.model;
     std::function<std::shared_ptr<CubatureRule>(const std::string&)> load = [&](const std::string& p) {
@@ -883,7 +577,7 @@ class Pipeline {
 
   void obtain_maps(ObjectState& o) {
     const SceneObject& s = *o.spec;
-    decide_transfer(o);
+    apply(o, decide_transfer(facts_of(o), set_));
     if (s.from_artifacts()) return;  // loaded with the modes
     if (o.transfer != "ffat" || o.mapped.empty()) return;
     // The maps belong to a model holding exactly the mapped modes (their own file in the cache).
@@ -922,162 +616,24 @@ class Pipeline {
     o.mapped_model = sub;
   }
 
-  // ---- synthesis ----
+  // ---- synthesis (synthesis/scene_render.h) ----
   void synthesize() {
-    const int n = scene_.num_samples();
-    result_.sample_rate = scene_.sample_rate;
-    result_.audio_seconds = scene_.duration;
-    result_.channels.assign(scene_.listeners.size(), std::vector<double>(size_t(n), 0.0));
-    const double t_syn = wall_seconds();
-    for (auto& o : objects_) {
+    std::vector<const ObjectArtifacts*> rendered;
+    std::vector<ObjectSummary> summaries;
+    for (const auto& o : objects_) {
       ObjectSummary sum;
       sum.name = o.spec->name;
       sum.kind = o.shell ? "shell" : "solid";
       sum.transfer = o.transfer;
       sum.transfer_reason = o.transfer_reason;
       sum.nonlinear = o.nonlinear;
-      sum.nonlinear_reason = o.nonlinear_reason;
-      sum.peak_deflection_over_thickness = o.peak_w_over_h;
+      sum.nonlinear_reason = o.nonlinear_decision.reason;
+      sum.peak_deflection_over_thickness = o.nonlinear_decision.peak_deflection_over_thickness;
       sum.band_top_hz = o.band_top;
-      sum.impacts = int(o.strikes.size());
-      for (const auto& st : o.strikes) sum.contacts.push_back(st.source + " at " + fmt("%.4g", st.time) + " s: " + st.contact.description());
-      const double t0 = wall_seconds();
-      const std::vector<std::vector<double>> p = render(o, &sum);
-      for (size_t k = 0; k < scene_.listeners.size(); ++k)
-        for (int s = 0; s < n; ++s) result_.channels[k][size_t(s)] += scene_.gain * p[k][size_t(s)];
-      sum.synthesis_seconds = wall_seconds() - t0;
-      result_.objects.push_back(sum);
+      rendered.push_back(&o);
+      summaries.push_back(sum);
     }
-    for (const auto& ch : result_.channels)
-      for (double x : ch) result_.peak_pascal = std::max(result_.peak_pascal, std::abs(x));
-    result_.synthesis_seconds = wall_seconds() - t_syn;
-  }
-
-  // The object's sound at every listener (world frame): one channel each.
-  std::vector<std::vector<double>> render(const ObjectState& o, ObjectSummary* sum) {
-    const int n = scene_.num_samples();
-    const size_t L = scene_.listeners.size();
-    const ModalModel& full = *o.model;
-    const bool ffat = o.transfer == "ffat" && o.maps;
-    // The model synthesized: the mapped modes under FFAT (the others are below the excitation
-    // threshold), else every mode in the band.
-    const ModalModel& model = ffat ? *o.mapped_model : full;
-    std::vector<int> index;  // model mode -> full mode
-    if (ffat && !o.spec->from_artifacts()) index = o.mapped;
-    else for (int i = 0; i < model.num_modes(); ++i) index.push_back(i);
-    ObjectDynamicsOptions opt;
-    opt.transfer = parse_transfer_model(ffat ? "ffat" : (o.transfer == "ffat" ? "monopole" : o.transfer));
-    opt.sum = parse_listener_sum(scene_.sum);
-    opt.radiation_damping = o.spec->radiation_damping && ffat;
-    const acoustics::FfatMaps* maps = ffat ? o.maps.get() : nullptr;
-    // c_i at a world-frame point for a body pose; modes below the band are not heard.
-    auto transfer_at = [&](const Eigen::Vector3d& x_body) {
-      Eigen::VectorXcd c = listener_transfer(model, maps, opt.transfer, opt.sum, x_body, opt.air);
-      for (int k = 0; k < model.num_modes(); ++k)
-        if (model.frequency_hz(k) < o.band_lo) c[k] = 0;
-      return c;
-    };
-    ModalOscillators osc;
-    osc.lambda = model.eigenvalues;
-    osc.damping = modal_damping(model, maps, opt.radiation_damping);
-    osc.sample_rate = double(scene_.sample_rate);
-    // Measured decay times replace the damping of their modes: d = 2 ln(1000) / T60.
-    for (const auto& ov : o.spec->damping) {
-      if (ov.mode >= full.num_modes())
-        fail(o.where + "/damping", "mode " + std::to_string(ov.mode) + " is beyond the " + std::to_string(full.num_modes()) +
-                                       " modes computed",
-             "give a mode index below " + std::to_string(full.num_modes()));
-      for (size_t k = 0; k < index.size(); ++k)
-        if (index[k] == ov.mode) osc.damping[int(k)] = 2 * std::log(1000.0) / ov.t60;
-    }
-    const std::vector<ModalImpulse> impulses = modal_impulses(o, model);
-    sum->modes = model.num_modes();
-    sum->modes_mapped = ffat ? model.num_modes() : 0;
-    sum->modes_silent = 0;
-    for (const auto& w : modes_that_cannot_ring(osc)) sum->modes_silent += !w.empty();
-    std::vector<std::vector<double>> channels;
-
-    // The transfer to each listener: fixed, or (a dropped object moves) one column per block of
-    // 256 samples, the listener's direction in the body frame following the object.
-    const int block = 256, blocks = (n + block - 1) / block;
-    std::vector<Eigen::VectorXcd> c;
-    std::vector<Eigen::MatrixXcd> C;
-    if (o.drop) {
-      // The drop happens where the object's pose puts it on the floor (the simulation is at x = y = 0).
-      const Eigen::Vector3d offset(o.spec->pose.position.x(), o.spec->pose.position.y(), 0.0);
-      for (size_t k = 0; k < L; ++k) {
-        Eigen::MatrixXcd ck(model.num_modes(), blocks + 1);
-        Eigen::Vector3d closest = Eigen::Vector3d::Constant(HUGE_VAL);  // body frame
-        for (int b = 0; b <= blocks; ++b) {
-          const BodyPose pose = pose_at(*o.drop, double(b) * block / scene_.sample_rate);
-          const Eigen::Vector3d x = pose.rotation.transpose() * (scene_.listeners[k] - pose.translation - offset);
-          ck.col(b) = transfer_at(x);
-          if (maps && opt.transfer == TransferModel::ffat && (x - maps->center).norm() < (closest - maps->center).norm()) closest = x;
-        }
-        if (maps && opt.transfer == TransferModel::ffat) warn_if_listener_inside_maps(*maps, closest);  // once, at the closest approach
-        C.push_back(ck);
-      }
-    } else {
-      for (size_t k = 0; k < L; ++k) {
-        const Eigen::Vector3d x = o.spec->pose.to_body(scene_.listeners[k]);
-        c.push_back(transfer_at(x));
-        if (maps && opt.transfer == TransferModel::ffat) warn_if_listener_inside_maps(*maps, x);
-      }
-    }
-    // Linear synthesis of modes [first, first + count) into every channel.
-    auto add_linear = [&](int first, int count) {
-      ModalOscillators part;
-      part.sample_rate = osc.sample_rate;
-      part.lambda = osc.lambda.segment(first, count);
-      part.damping = osc.damping.segment(first, count);
-      std::vector<ModalImpulse> imp = impulses;
-      for (auto& m : imp) m.modal = Eigen::VectorXd(m.modal.segment(first, count));
-      for (size_t k = 0; k < L; ++k) {
-        const std::vector<double> y = o.drop ? synthesize_linear_varying(part, imp, C[k].middleRows(first, count), block, n)
-                                             : synthesize_linear(part, imp, c[k].segment(first, count), n);
-        if (channels.size() <= k) channels.emplace_back(size_t(n), 0.0);
-        for (int s = 0; s < n; ++s) channels[k][size_t(s)] += y[size_t(s)];
-      }
-    };
-    if (!o.nonlinear || !o.cubature) {
-      add_linear(0, model.num_modes());
-      return channels;
-    }
-
-    // Nonlinear: the rule's r modes coupled through the cubature (integrated once for all
-    // listeners); the modes above r stay linear.
-    const int r = o.nonlinear_modes, rest = model.num_modes() - r;
-    ModalModel low = full;
-    truncate_modes(low, r);
-    ObjectDynamics dn;
-    dn.oscillators.lambda = osc.lambda.head(r);
-    dn.oscillators.damping = osc.damping.head(r);
-    dn.oscillators.sample_rate = osc.sample_rate;
-    dn.transfer = o.drop ? Eigen::VectorXcd(C[0].col(0).head(r)) : Eigen::VectorXcd(c[0].head(r));
-    for (const auto& imp : impulses) dn.impulses.push_back({imp.time, Eigen::VectorXd(imp.modal.head(r))});
-    attach_nonlinear_remainder(low, *o.cubature, dn);  // grows everything by the derivative coordinates
-    const int aug = int(dn.transfer.size()) - r;
-    for (size_t k = 1; k < L; ++k) {
-      Eigen::VectorXcd ck = Eigen::VectorXcd::Zero(r + aug);
-      ck.head(r) = o.drop ? Eigen::VectorXcd(C[k].col(0).head(r)) : Eigen::VectorXcd(c[k].head(r));
-      dn.nonlinear_options.extra_transfers.push_back(ck);
-    }
-    if (o.drop) {
-      dn.nonlinear_options.transfer_block = block;
-      for (size_t k = 0; k < L; ++k) {
-        Eigen::MatrixXcd ck = Eigen::MatrixXcd::Zero(r + aug, blocks + 1);  // derivative coordinates are silent
-        ck.topRows(r) = C[k].topRows(r);
-        dn.nonlinear_options.varying_transfers.push_back(ck);
-      }
-    }
-    NonlinearSynthesisResult res =
-        synthesize_nonlinear(dn.oscillators, dn.impulses, dn.transfer, n, dn.remainder, dn.nonlinear_options);
-    sum->substeps = res.substeps;
-    sum->derivative_coordinates = aug;
-    channels.push_back(std::move(res.samples));
-    for (auto& e : res.extra_samples) channels.push_back(std::move(e));
-    if (rest > 0) add_linear(r, rest);
-    return channels;
+    render_scene(scene_, rendered, std::move(summaries), result_);
   }
 
   const Scene& scene_;
@@ -1090,27 +646,6 @@ class Pipeline {
 };
 
 }  // namespace
-
-double Plan::estimated_seconds() const {
-  double t = 0;
-  for (const auto& s : steps) t += s.estimated_seconds;
-  return t;
-}
-
-std::string Plan::describe() const {
-  std::string out;
-  char line[1200];
-  for (const auto& s : steps) {
-    std::snprintf(line, sizeof line, "  %-10s %-10s %-8s %s\n  %-10s %-10s %-8s   because %s%s\n", s.object.c_str(),
-                  s.stage.c_str(), s.action.c_str(), s.detail.c_str(), "", "", "", s.reason.c_str(),
-                  s.estimated_seconds > 0 ? (" (about " + fmt("%.0f", s.estimated_seconds) + " s)").c_str() : "");
-    out += line;
-  }
-  for (const auto& w : warnings) out += "  warning: " + w + "\n";
-  std::snprintf(line, sizeof line, "  estimated time: about %.0f s\n", estimated_seconds());
-  out += line;
-  return out;
-}
 
 SceneResult run_scene(const Scene& scene, const PipelineOptions& options) { return Pipeline(scene, options).run(); }
 

@@ -1,0 +1,123 @@
+#pragma once
+// The planner's decisions as pure functions of what is known about one object (ObjectFacts) and
+// the planner's settings: which modes, which of them get FFAT maps, whether the object is
+// nonlinear (and so needs a cubature), which transfer model, and the plan's lines with their
+// reasons and estimated seconds. The scene pipeline gathers the facts stage by stage, calls
+// these, and applies the results; a decision made before the modes (or a drop's impacts) exist is
+// made again once they do. Thresholds and their reasons: synthesis/planner.h and
+// docs/scene-format.md, "What the planner decides"; the estimates behind them: docs/theory.md §13.3.
+//
+// A returned PlanStep's action is "compute" for an artifact the plan would compute: the pipeline,
+// which knows what the cache holds, makes it "cached" (and 0 s).
+#include <string>
+#include <vector>
+
+#include "synthesis/planner.h"
+
+namespace shellsound {
+
+// What the decisions read about one object.
+struct ObjectFacts {
+  std::string name;
+  // What the object is.
+  bool shell = true;             // kind "shell" (a thin shell); false: "solid"
+  bool closed = false;           // its surface encloses a volume
+  int triangles = 0;             // of its surface
+  // v1 objects name precomputed artifacts instead of a mesh (docs/scene-format.md, "Schema v2 and v1").
+  bool from_artifacts = false;
+  std::string artifacts_ffat, artifacts_cubature;  // the files it names ("" when none)
+  std::string artifacts_transfer;  // its "transfer" ("": FFAT when it names maps, else monopole)
+  bool artifacts_nonlinear = false;  // its "nonlinear": true
+  bool has_cubature = false;     // a cubature rule is loaded (v1: the one it names)
+  // What the scene asks for (docs/scene-format.md, "Every key").
+  std::string nonlinear = "auto";  // effects.nonlinear: "auto" | "on" | "off"
+  std::string transfer = "auto";   // effects.transfer: "auto" | "ffat" | "monopole" | "volume_monopole"
+  double band_lo_hz = 0, band_hi_hz = 0;  // effects.band; band_hi_hz 0: up to Nyquist
+  int max_modes = 0;             // effects.max_modes; 0: PlannerSettings::mode_cap
+  int sample_rate = 44100;       // the scene's
+  bool dropped = false;          // the scene drops it: some impacts come from the drop's simulation
+  // The --compare variants: every object linear; every object with the monopole model.
+  bool force_linear = false, force_monopole = false;
+  // Known once the modes exist.
+  bool modes_known = false;
+  std::vector<double> frequencies_hz;  // of every mode computed, ascending
+  // Known once the modes and every impact (a drop's too) are: the decisions are then final.
+  bool impacts_known = false;
+  std::vector<double> mode_energies;   // impulse energy ½ Σ_impacts (J_i S(ω_i))² of each mode
+  // The estimated peak deflection over thickness w/h: while impacts_known is false, the infinite
+  // plate's w = J / (8 √(D ρh)) of the largest scene impulse (read by "auto" for shells only:
+  // reads_infinite_plate_estimate); after, the peak of the linear modal response at the struck
+  // vertices, each impact alone (shells that do not come from artifacts).
+  double peak_deflection_over_thickness = 0;
+};
+
+// The modes to compute: those below band_top_hz (the band's top, at most Nyquist), at most
+// mode_cap of them (the lowest); those below band_lo_hz are computed but not heard.
+struct ModeSelection {
+  double band_lo_hz = 0, band_top_hz = 0;
+  int mode_cap = 0;
+};
+ModeSelection select_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+// The plan's "modes" line (a v2 object: v1 objects use the modes they name).
+PlanStep plan_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+// When the cap, not the band, ended the modes: the warning that says so; "" otherwise.
+std::string mode_cap_warning(const ObjectFacts& facts, const PlannerSettings& settings);
+// The modes the object has, or before they exist the most it will have (the cap).
+int expected_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+
+// The modes that get FFAT maps: those whose impulse energy is within settings.excitation_db of
+// the most excited mode's and that lie in the band (not below band_lo_hz). Listener-independent.
+// Empty until impacts_known.
+std::vector<int> excited_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+
+// Nonlinearity: "on", "off", or under "auto" on when the estimated peak deflection over thickness
+// reaches settings.nonlinear_threshold (shells; solids are linear). Before impacts_known, only
+// "auto" decides (on stays false and reason "" otherwise: the plan states the request).
+struct NonlinearDecision {
+  bool on = false;
+  std::string reason;
+  double peak_deflection_over_thickness = 0;  // the estimate decided on (0 when none was read)
+};
+NonlinearDecision decide_nonlinear(const ObjectFacts& facts, const PlannerSettings& settings);
+// Whether decide_nonlinear, before impacts_known, reads peak_deflection_over_thickness.
+bool reads_infinite_plate_estimate(const ObjectFacts& facts);
+
+// The plan's nonlinear line: whether the object is synthesized nonlinearly ("on" is on already
+// before the modes exist), the reduced basis its cubature is trained for, and the "cubature" step
+// (a v1 object's "nonlinear" step: it uses the cubature it names).
+struct NonlinearPlan {
+  bool on = false;
+  int modes = 0;               // r: the modes the cubature couples (coupled_modes)
+  int derivative_vectors = 0;  // of the first settings.derivative_sources modes
+  PlanStep step;
+};
+NonlinearPlan plan_nonlinear(const ObjectFacts& facts, const NonlinearDecision& decision, const PlannerSettings& settings);
+// r = min(settings.nonlinear_modes, the object's modes): the first r modes are coupled through the
+// cubature, the modes above stay linear.
+int coupled_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+
+// The transfer model ("ffat", "monopole", "volume_monopole"): as asked, or under "auto" FFAT maps
+// for closed objects whose maps are estimated within settings.transfer_budget_s, else monopole.
+struct TransferDecision {
+  std::string model;
+  std::string reason;
+};
+TransferDecision decide_transfer(const ObjectFacts& facts, const PlannerSettings& settings);
+// The plan's "transfer" line.
+PlanStep plan_transfer(const ObjectFacts& facts, const TransferDecision& decision, const PlannerSettings& settings);
+
+// The scene-wide "synthesis" line: every object's modes at every listener, and for the nonlinear
+// objects the remainder's cubature per sample and the derivatives synthesis rebuilds.
+struct SynthesisFacts {
+  int listeners = 1, sample_rate = 44100;
+  double duration_s = 0;
+  struct Object {
+    int modes = 0;  // expected_modes
+    int triangles = 0;
+    bool nonlinear = false;  // NonlinearPlan::on
+  };
+  std::vector<Object> objects;
+};
+PlanStep plan_synthesis(const SynthesisFacts& facts, const PlannerSettings& settings);
+
+}  // namespace shellsound
