@@ -5,7 +5,7 @@
 
 namespace shellsound {
 
-// ---- rough cost models for the plan (measured on the 2-core machine, README "Scenes") ----
+// ---- rough cost models for the plan (measured on the 2-core machine, docs/performance.md, "Scenes and the planner's estimates") ----
 double estimate_mesh_seconds(int triangles) { return 0.2 + 6e-5 * triangles; }
 
 // The default can (20k triangles, ~60k unknowns): 50 modes in 19 s.

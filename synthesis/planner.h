@@ -6,7 +6,7 @@
 // The decisions are pure functions of what is known about each object (synthesis/planner_decisions.h);
 // the plan's time estimates are the cost models of synthesis/cost_models.h.
 //
-// Decisions and their documented thresholds (README, "Scenes and the planner"):
+// Decisions and their documented thresholds (docs/scene-format.md, "What the planner decides"):
 // - Modes: only up to the top of the object's band, never above Nyquist, at most `mode_cap`
 //   (the lowest ones) unless effects.max_modes says otherwise. Modes above the band are never
 //   computed: the eigen-solve counts the eigenvalues below the band's top by inertia and solves
@@ -20,7 +20,7 @@
 //   `nonlinear_threshold`. The estimate (synthesis/object_strikes.h) is the linear modal response
 //   at each struck vertex (each impact alone; before the modes exist, the infinite plate's
 //   drive-point estimate w = J / (8 √(D ρh))). 0.3 h: a flat plate's fundamental rises about
-//   (0.3)² × 5.3 % ≈ 0.5 % there (README, backbone: +5.29 % at w/h = 1), near the pitch
+//   (0.3)² × 5.3 % ≈ 0.5 % there (docs/validation.md, "Backbone against the full-order reference": +5.29 % at w/h = 1), near the pitch
 //   difference listeners notice.
 #include <string>
 #include <vector>
@@ -34,13 +34,13 @@ struct PlannerSettings {
   double transfer_budget_s = 900;      // "auto": FFAT maps only when estimated below this
   std::string transfer_preset = "draft";
   // Reduced nonlinear model: the first `nonlinear_modes` modes plus the modal derivatives of the
-  // first `derivative_sources` (README, backbone: without them the reduced shell locks). A hard hit
+  // first `derivative_sources` (docs/validation.md, "Backbone against the full-order reference": without them the reduced shell locks). A hard hit
   // excites modes beyond the sources, whose products stay locked: the 408-triangle can struck at
   // w/h = 1 sounds its fundamental +2.38 % sharp with the derivatives of 4, +0.70 % with 8, +0.10 %
   // with 10, +0.034 % with 12 (exact remainder; full order −0.006 %; test
   // NonlinearDefaultBasis.HardHitFundamentalWithinHalfAPercentOfTheFullOrder). 12 is not the
   // default: on the default scene's can it trips the energy guard at 1, 2 and 4 sub-steps alike
-  // (README, "Open in synthesis"). Cost: about 2 s + 0.07 s per derivative vector on the 20k-triangle
+  // (docs/roadmap.md, "Synthesis"). Cost: about 2 s + 0.07 s per derivative vector on the 20k-triangle
   // can, in the cubature stage and again in synthesis (cost_models.cpp, estimate_derivative_seconds).
   int nonlinear_modes = 24, derivative_sources = 10;
   double cubature_tolerance = 0.1;

@@ -138,7 +138,7 @@ TransferDecision decide_transfer(const ObjectFacts& f, const PlannerSettings& s)
     return {"monopole",
             "auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk) "
             "cost 15-150 s per mode on the default can, rising with frequency, and the planner has no "
-            "per-frequency cost model for them yet (README, \"Acoustic transfer\"); ask for "
+            "per-frequency cost model for them yet (docs/scene-format.md, \"What the planner decides\"); ask for "
             "\"transfer\": \"ffat\" to compute them. The monopole model is Harmonic Shells' comparison "
             "model: its level is one arbitrary constant"};
   if (est > s.transfer_budget_s)
