@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/log.h"
 #include "meshes/gmsh_surface.h"
 #include "meshes/mesh_io.h"
@@ -40,13 +41,6 @@ constexpr double kTetsPerCubicEdge = 11.0;
 
 constexpr double kMaxTets = 5e7;
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(4);
-  s << x;
-  return s.str();
-}
-
 // What validation learns about the object and the sizes it implies.
 struct Plan {
   double bounding_radius = 0;  // about spec.center
@@ -68,7 +62,7 @@ void require(bool ok, const std::string& problem, const std::string& fix) {
 Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
   const std::string who = "acoustic domain mesh: ";
   auto positive = [&](double x, const std::string& name, const std::string& fix) {
-    require(std::isfinite(x) && x > 0, who + name + " must be positive (got " + num(x) + ")", fix);
+    require(std::isfinite(x) && x > 0, who + name + " must be positive (got " + short_number(x) + ")", fix);
   };
   positive(spec.wavelength, "wavelength", "give the wavelength c / f of the mode in metres (> 0)");
   positive(spec.points_per_wavelength, "points_per_wavelength",
@@ -77,7 +71,7 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
           who + "element_order must be 1 or 2 (got " + std::to_string(spec.element_order) + ")",
           "use 1 for linear or 2 for quadratic elements");
   positive(spec.surface_size_factor, "surface_size_factor", "use 1 (same size as far away) or less to refine near the object");
-  require(std::isfinite(spec.min_size) && spec.min_size >= 0, who + "min_size must be >= 0 (got " + num(spec.min_size) + ")",
+  require(std::isfinite(spec.min_size) && spec.min_size >= 0, who + "min_size must be >= 0 (got " + short_number(spec.min_size) + ")",
           "give 0 for the default (half the object's mean edge) or a positive floor in metres");
   require(spec.pml_layers >= 0 && spec.pml_layers <= 1000,
           who + "pml_layers must be 0..1000 (got " + std::to_string(spec.pml_layers) + ")",
@@ -146,22 +140,22 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
 
   const double R_pml = spec.pml_inner_radius, R_ext = spec.outer_radius;
   require(R_pml > plan.bounding_radius,
-          who + "sample/PML radii inside the bounding sphere: R_pml = " + num(R_pml) +
-              " m does not exceed the object's bounding radius " + num(plan.bounding_radius) +
-              " m about the centre (" + num(spec.center.x()) + ", " + num(spec.center.y()) + ", " +
-              num(spec.center.z()) + ")",
-          "choose pml_inner_radius above " + num(plan.bounding_radius) +
+          who + "sample/PML radii inside the bounding sphere: R_pml = " + short_number(R_pml) +
+              " m does not exceed the object's bounding radius " + short_number(plan.bounding_radius) +
+              " m about the centre (" + short_number(spec.center.x()) + ", " + short_number(spec.center.y()) + ", " +
+              short_number(spec.center.z()) + ")",
+          "choose pml_inner_radius above " + short_number(plan.bounding_radius) +
               " m (a quarter wavelength more is a good start), or centre the spheres on the object");
-  require(R_ext > R_pml, who + "outer_radius R_ext = " + num(R_ext) + " m is not larger than R_pml = " + num(R_pml) + " m",
+  require(R_ext > R_pml, who + "outer_radius R_ext = " + short_number(R_ext) + " m is not larger than R_pml = " + short_number(R_pml) + " m",
           "choose outer_radius > pml_inner_radius (a PML about λ/4..λ/2 thick, docs/theory.md §3.4)");
 
   // Sizes (formulas for h in the header).
   plan.h_far = spec.wavelength * spec.element_order / spec.points_per_wavelength;
   const double thickness = R_ext - R_pml;
   require(spec.pml_layers > 0 || thickness >= plan.h_far,
-          who + "the PML (R_ext - R_pml = " + num(thickness) + " m) is thinner than one element (h = " +
-              num(plan.h_far) + " m)",
-          "make outer_radius at least " + num(R_pml + plan.h_far) +
+          who + "the PML (R_ext - R_pml = " + short_number(thickness) + " m) is thinner than one element (h = " +
+              short_number(plan.h_far) + " m)",
+          "make outer_radius at least " + short_number(R_pml + plan.h_far) +
               " m, raise points_per_wavelength, or set pml_layers to resolve the PML explicitly");
   plan.h_pml = spec.pml_layers > 0 ? std::min(plan.h_far, thickness / spec.pml_layers) : plan.h_far;
   // Near the object: the requested fraction of h_far, but never coarser than the object's own
@@ -359,8 +353,8 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
   const Plan plan = validate(object, spec);
   const double expected = kTetsPerCubicEdge * cubic_size_integral(plan, spec);
   require(expected <= kMaxTets,
-          "acoustic domain mesh: about " + num(expected) + " tetrahedra expected (h = " + num(plan.h_far) +
-              " m in a sphere of radius " + num(spec.outer_radius) + " m), more than " + num(kMaxTets),
+          "acoustic domain mesh: about " + short_number(expected) + " tetrahedra expected (h = " + short_number(plan.h_far) +
+              " m in a sphere of radius " + short_number(spec.outer_radius) + " m), more than " + short_number(kMaxTets),
           "check the units (metres) and the frequency, lower points_per_wavelength, or move the PML closer");
   const double R_pml = spec.pml_inner_radius, R_ext = spec.outer_radius;
   const int n_components = int(plan.component_triangles.size());
@@ -464,8 +458,8 @@ TetDomainMesh make_acoustic_domain(const TriMesh& object, const AcousticDomainSp
         for (size_t k = 0; k < tags.size(); ++k) {
           const auto it = vertex_at.find(coord_key(Eigen::Vector3d(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2])));
           if (it == vertex_at.end())
-            throw NumericalError("gmsh inserted a node at (" + num(xyz[3 * k]) + ", " + num(xyz[3 * k + 1]) + ", " +
-                                 num(xyz[3 * k + 2]) + ") into the object's surface while tetrahedralizing; the object "
+            throw NumericalError("gmsh inserted a node at (" + short_number(xyz[3 * k]) + ", " + short_number(xyz[3 * k + 1]) + ", " +
+                                 short_number(xyz[3 * k + 2]) + ") into the object's surface while tetrahedralizing; the object "
                                  "mesh may self-intersect or have nearly touching parts");
           object_vertex_of_tag[tags[k]] = it->second;
         }

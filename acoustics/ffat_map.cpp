@@ -11,6 +11,7 @@
 #include "acoustics/spherical_functions.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/format.h"
 
 namespace shellsound::acoustics {
 
@@ -33,12 +34,6 @@ const std::set<std::string> kRootAttributes = {"schema",      "schema_version", 
                                                "center",      "bounding_radius",     "sound_speed",
                                                "air_density", "time_convention",     "source_modes_sha256",
                                                "code_version"};
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 bool finite(const std::vector<double>& v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });

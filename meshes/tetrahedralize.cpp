@@ -16,6 +16,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "common/format.h"
 #include "meshes/gmsh_surface.h"
 #include "common/error.h"
 #include "meshes/mesh_io.h"
@@ -30,13 +31,6 @@ TriMesh TetMesh::surface() const {
 }
 
 namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(4);
-  s << x;
-  return s.str();
-}
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -414,7 +408,7 @@ TetMesh tetrahedralize(const TriMesh& input, const TetMeshOptions& options) {
   const double mean_edge = mean_edge_length(input, topo);
   const double h_max = options.max_edge_length > 0 ? options.max_edge_length : mean_edge;
   if (!(h_max > 0) || !std::isfinite(h_max))
-    throw InputError(who + ": max edge length " + num(h_max) + " is not positive", "give --max-edge in metres");
+    throw InputError(who + ": max edge length " + short_number(h_max) + " is not positive", "give --max-edge in metres");
   const int through = std::max(1, options.min_elements_through_thickness);
   const std::vector<double> thickness = ray_wall_thickness(surface);
   std::vector<double> target(thickness.size());
@@ -437,20 +431,20 @@ TetMesh tetrahedralize(const TriMesh& input, const TetMeshOptions& options) {
   // for a uniform wall.
   const double h_min_target = *std::min_element(target.begin(), target.end());
   if (!(h_min_target > 1e-6 * bounding_box_diagonal(surface)))
-    throw InputError(who + ": a wall is only " + num(out.min_wall_thickness) + " m thick (bounding box " +
-                         num(bounding_box_diagonal(surface)) + " m)",
+    throw InputError(who + ": a wall is only " + short_number(out.min_wall_thickness) + " m thick (bounding box " +
+                         short_number(bounding_box_diagonal(surface)) + " m)",
                      "thicken the part, or repair nearly touching surfaces");
   const double estimate = 11.0 * std::abs(volume) / std::pow(std::max(h_min_target, 1e-300), 3);
   spdlog::info("{}: {} triangles, {} component(s), enclosed volume {:.4g} m^3, thinnest wall {:.4g} m, target edge "
                "{:.4g}..{:.4g} m", who, input.num_triangles(), n_comp, volume, out.min_wall_thickness, h_min_target, h_max);
   if (!(volume > 0))
-    throw InputError(who + ": the surface encloses no positive volume (" + num(volume) + " m^3)",
+    throw InputError(who + ": the surface encloses no positive volume (" + short_number(volume) + " m^3)",
                      "orient the triangles outward (check_and_prepare_mesh does it) and make sure the surface is closed");
   const double refined_surface_estimate =
       4.0 * double(input.num_triangles()) + 4.0 * surface_area(surface) / (std::sqrt(3.0) * h_min_target * h_min_target);
   if (refined_surface_estimate > 4.0 * double(options.max_tetrahedra))
-    throw InputError(who + ": the element size asked for (" + num(h_min_target) + " m at the thinnest wall, " +
-                         num(out.min_wall_thickness) + " m thick) would need about " + num(refined_surface_estimate) +
+    throw InputError(who + ": the element size asked for (" + short_number(h_min_target) + " m at the thinnest wall, " +
+                         short_number(out.min_wall_thickness) + " m thick) would need about " + short_number(refined_surface_estimate) +
                          " surface triangles",
                      "give a larger --max-edge, fewer --elements-through-thickness, or check the mesh's units");
   (void)estimate;

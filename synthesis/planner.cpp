@@ -2,16 +2,9 @@
 
 #include <cstdio>
 
+#include "common/format.h"
+
 namespace shellsound {
-namespace {
-
-std::string fmt(const char* f, double a) {
-  char s[64];
-  std::snprintf(s, sizeof s, f, a);
-  return s;
-}
-
-}  // namespace
 
 double Plan::estimated_seconds() const {
   double t = 0;

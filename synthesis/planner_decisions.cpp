@@ -4,16 +4,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/format.h"
 #include "synthesis/cost_models.h"
 
 namespace shellsound {
 namespace {
-
-std::string fmt(const char* f, double a) {
-  char s[64];
-  std::snprintf(s, sizeof s, f, a);
-  return s;
-}
 
 // "auto", and not the --compare linear variant: the estimate decides.
 bool nonlinear_is_automatic(const ObjectFacts& f) { return f.nonlinear == "auto" && !f.force_linear; }

@@ -10,6 +10,7 @@
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/log.h"
 #include "meshes/generators.h"
 #include "meshes/mesh_checks.h"
@@ -31,12 +32,6 @@ namespace shellsound {
 namespace {
 
 using json = nlohmann::json;
-
-std::string fmt(const char* f, double a) {
-  char s[64];
-  std::snprintf(s, sizeof s, f, a);
-  return s;
-}
 
 // The sphere a generated shape lies in, from its parameters (the generators' placement in
 // meshes/generators.cpp): centre at the middle of its extent, radius the farthest point of the

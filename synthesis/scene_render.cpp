@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/log.h"
 #include "synthesis/listener_transfer.h"
 #include "synthesis/modal_synthesis.h"
@@ -13,12 +14,6 @@
 
 namespace shellsound {
 namespace {
-
-std::string fmt(const char* f, double a) {
-  char s[64];
-  std::snprintf(s, sizeof s, f, a);
-  return s;
-}
 
 // The object's sound at every listener (world frame): one channel each.
 std::vector<std::vector<double>> object_channels(const Scene& scene, const ObjectArtifacts& o, ObjectSummary* sum) {

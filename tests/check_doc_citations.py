@@ -154,34 +154,40 @@ def check(root):
                         problems.append(where + (cite, "no heading with this anchor"))
                         continue
                 elif doc is not None and q:
-                    end = 0
-                    while q:
+                    for q in chained_matches(q, CHAINED, rest):
                         heading = q.group(2)
                         if heading not in doc.headings:
                             problems.append(where + (f'{target}, "{heading}"', "no heading with exactly this text"))
                         else:
                             resolved += 1
-                        end += q.end()
-                        q = CHAINED.match(rest, end)
                     continue
                 elif doc is not None and s:
-                    end = 0
-                    while s:
+                    for s in chained_matches(s, CHAINED_SECTION, rest, after=lambda m: table_end(rest, m)):
                         number = s.group(1)
                         if number not in doc.numbers:
                             problems.append(where + (f"{target} §{number}", "no section with this number"))
                         else:
                             resolved += 1
-                        end = s.end()
-                        t = TABLE.match(rest, end)
-                        if t:
-                            end = t.end()
-                            if f"**Table {t.group(1)}." not in doc.text:
-                                problems.append(where + (f"{target} §{number} table {t.group(1)}", "no such table"))
-                        s = CHAINED_SECTION.match(rest, end)
+                        t = TABLE.match(rest, s.end())
+                        if t and f"**Table {t.group(1)}." not in doc.text:
+                            problems.append(where + (f"{target} §{number} table {t.group(1)}", "no such table"))
                     continue
                 resolved += 1
     return problems, resolved
+
+
+def chained_matches(first, chained, rest, after=lambda m: m.end()):
+    """`first`, then each match of `chained` that follows the previous one in `rest` ("§1.1, §1.4")."""
+    m = first
+    while m:
+        yield m
+        m = chained.match(rest, after(m))
+
+
+def table_end(rest, section):
+    """Where a section citation ends: after its "table A" when it names one."""
+    t = TABLE.match(rest, section.end())
+    return t.end() if t else section.end()
 
 
 def write(root, rel, text):

@@ -12,6 +12,7 @@
 #include "acoustics/source_hash.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/h5.h"
 #include "common/log.h"
 #include "synthesis/nonlinear/element_kernel.h"
@@ -27,12 +28,6 @@ constexpr const char* kRetrain = "retrain it with `shellsound cubature MODEL.mod
 constexpr long long kTriangle = 0;
 // Weights at or below this are dropped from the rule (docs/theory.md §6.3, step 4).
 constexpr double kDropWeight = 1e-12;
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Lawson–Hanson NNLS on the normal equations: min_{x ≥ 0} |A x − b|² given G = AᵀA and c = Aᵀb,
