@@ -80,8 +80,10 @@ foreach(src ${SHELLSOUND_TEST_SOURCES})
     list(JOIN SHELLSOUND_SLOW_${name} ":" slow)
     gtest_discover_tests(${name} TEST_FILTER "-${slow}" DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${timeout} LABELS fast)
+    # COST: a fresh tree (no CTest timing data yet) starts the slow tests first, so that the
+    # longest do not run alone at the end of `ctest -j2`.
     gtest_discover_tests(${name} TEST_FILTER "${slow}" DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT ${timeout} LABELS slow)
+                         PROPERTIES TIMEOUT ${timeout} LABELS slow COST 100)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout} LABELS fast)
   endif()
