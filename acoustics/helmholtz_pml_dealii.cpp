@@ -221,16 +221,25 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     zmumps_.analyze(int(sparsity_.n_rows()), std::move(rows), std::move(cols));
   }
 
-  // a(p, v) = ∫ (A ∇p)·∇v − k² J p v   (docs/theory.md §3.2).
+  // a(p, v) = ∫ (A ∇p)·∇v − k² J p v   (docs/theory.md §3.2). Outside the PML, A = I and J = 1, so
+  // the air's part is K − k² M with K, M real and independent of k: they are assembled once per
+  // mesh (assemble_air), and each wavenumber only adds the cells that reach into the PML, where
+  // A and J depend on k through d = 1 + iτ/k and s̄.
   void assemble(double k) {
+    if (!air_assembled_) assemble_air();
     const double t0 = wall_seconds();
-    matrix_ = 0.0;
+    const double k2 = k * k;
+    for (unsigned row = 0; row < matrix_.m(); ++row) {
+      auto a = matrix_.begin(row);
+      auto stiffness = air_stiffness_.begin(row), mass = air_mass_.begin(row);
+      for (; a != matrix_.end(row); ++a, ++stiffness, ++mass) a->value() = stiffness->value() - k2 * mass->value();
+    }
     FEValues<3> fe_values(*mapping_, *fe_, quadrature_,
                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
     const unsigned n = fe_->n_dofs_per_cell();
     FullMatrix<cplx> cell_matrix(n, n);
     std::vector<types::global_dof_index> dofs(n);
-    for (const auto& cell : dof_handler_.active_cell_iterators()) {
+    for (const auto& cell : pml_cells_) {
       fe_values.reinit(cell);
       cell_matrix = cplx(0);
       for (const unsigned q : fe_values.quadrature_point_indices()) {
@@ -239,7 +248,7 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
         const Tensor<1, 3> r_hat = x / r;
         const PmlStretch st = pml_stretch(pml_, r, k);
         const cplx a_radial = st.s_bar * st.s_bar / st.d, a_tangential = st.d;
-        const cplx mass = k * k * st.d * st.s_bar * st.s_bar;
+        const cplx mass = k2 * st.d * st.s_bar * st.s_bar;
         const double jxw = fe_values.JxW(q);
         for (unsigned i = 0; i < n; ++i) {
           const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
@@ -260,7 +269,52 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
       for (unsigned i = 0; i < n; ++i)
         for (unsigned j = 0; j < n; ++j) matrix_.add(dofs[i], dofs[j], cell_matrix(i, j));
     }
-    stats_.assemble_seconds = wall_seconds() - t0;
+    stats_.assemble_seconds = wall_seconds() - t0 + air_assemble_seconds_;
+    air_assemble_seconds_ = 0;  // counted once, with the first wavenumber
+  }
+
+  // K_ij = ∫ ∇φ_j·∇φ_i and M_ij = ∫ φ_j φ_i over the cells whose quadrature points all lie
+  // outside the PML (r ≤ R_0, where the stretch is the identity); the other cells are kept in
+  // pml_cells_ for assemble(k).
+  void assemble_air() {
+    const double t0 = wall_seconds();
+    air_stiffness_.reinit(sparsity_);
+    air_mass_.reinit(sparsity_);
+    pml_cells_.clear();
+    FEValues<3> fe_values(*mapping_, *fe_, quadrature_,
+                          update_values | update_gradients | update_quadrature_points | update_JxW_values);
+    const unsigned n = fe_->n_dofs_per_cell();
+    FullMatrix<double> cell_stiffness(n, n), cell_mass(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto& cell : dof_handler_.active_cell_iterators()) {
+      fe_values.reinit(cell);
+      bool in_pml = false;
+      for (const unsigned q : fe_values.quadrature_point_indices())
+        in_pml = in_pml || (fe_values.quadrature_point(q) - center_).norm() > pml_.inner_radius;
+      if (in_pml) {
+        pml_cells_.push_back(cell);
+        continue;
+      }
+      cell_stiffness = 0;
+      cell_mass = 0;
+      for (const unsigned q : fe_values.quadrature_point_indices()) {
+        const double jxw = fe_values.JxW(q);
+        for (unsigned i = 0; i < n; ++i)
+          for (unsigned j = 0; j <= i; ++j) {
+            cell_stiffness(i, j) += (fe_values.shape_grad(i, q) * fe_values.shape_grad(j, q)) * jxw;
+            cell_mass(i, j) += fe_values.shape_value(i, q) * fe_values.shape_value(j, q) * jxw;
+          }
+      }
+      for (unsigned i = 0; i < n; ++i)
+        for (unsigned j = 0; j < i; ++j) cell_stiffness(j, i) = cell_stiffness(i, j), cell_mass(j, i) = cell_mass(i, j);
+      cell->get_dof_indices(dofs);
+      air_stiffness_.add(dofs, cell_stiffness);
+      air_mass_.add(dofs, cell_mass);
+    }
+    air_assembled_ = true;
+    air_assemble_seconds_ = wall_seconds() - t0;
+    spdlog::debug("Helmholtz assembly: K and M of {} air cells once, {} PML cells per wavenumber ({:.2f} s)",
+                  tria_.n_active_cells() - pml_cells_.size(), pml_cells_.size(), air_assemble_seconds_);
   }
 
   void factorize(double k, double sound_speed) override {
@@ -463,17 +517,21 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     for (const auto& x : points) pts.push_back(to_point(x));
     const auto [cells, unit_points, maps] = GridTools::compute_point_locations(*cache_, pts);
     std::vector<cplx> values(points.size(), cplx(NAN, NAN));
+    const Vector<cplx>& u = solutions_.at(size_t(index));
+    std::vector<types::global_dof_index> dofs(fe_->n_dofs_per_cell());
     size_t found = 0;
     for (size_t c = 0; c < cells.size(); ++c) {
-      // compute_point_locations returns triangulation cells: evaluate through the DoF handler's.
+      // compute_point_locations returns triangulation cells: their DoFs through the DoF handler's.
       const typename DoFHandler<3>::active_cell_iterator cell(&tria_, cells[c]->level(), cells[c]->index(),
                                                              &dof_handler_);
-      FEValues<3> fv(*mapping_, *fe_, Quadrature<3>(unit_points[c]), update_values);
-      fv.reinit(cell);
-      std::vector<cplx> v(unit_points[c].size());
-      fv.get_function_values(solutions_.at(size_t(index)), v);
-      for (size_t q = 0; q < v.size(); ++q) values[maps[c][q]] = v[q];
-      found += v.size();
+      cell->get_dof_indices(dofs);
+      // p(x) = Σ_i u_i φ̂_i(x̂): Lagrange shape values at the reference point need no mapping.
+      for (size_t q = 0; q < unit_points[c].size(); ++q) {
+        cplx v = 0;
+        for (unsigned i = 0; i < dofs.size(); ++i) v += u[dofs[i]] * fe_->shape_value(i, unit_points[c][q]);
+        values[maps[c][q]] = v;
+      }
+      found += unit_points[c].size();
     }
     if (found != points.size())
       throw NumericalError("pressure requested at " + std::to_string(points.size() - found) +
@@ -534,6 +592,11 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   DoFHandler<3> dof_handler_;
   SparsityPattern sparsity_;
   SparseMatrix<cplx> matrix_;
+  // The air's k-independent parts of the matrix (assemble_air) and the cells assembled per k.
+  SparseMatrix<double> air_stiffness_, air_mass_;
+  std::vector<DoFHandler<3>::active_cell_iterator> pml_cells_;
+  bool air_assembled_ = false;
+  double air_assemble_seconds_ = 0;
   std::unique_ptr<GridTools::Cache<3>> cache_;
   ZmumpsSymmetricSolver zmumps_;
   double gmres_residual_ = 0;  // the last GMRES iteration's relative residual estimate

@@ -90,17 +90,23 @@ foreach(src ${SHELLSOUND_TEST_SOURCES})
 endforeach()
 
 # Checks on the repository itself (Debian's python3 and python3-jsonschema, scripts/setup.sh).
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's python3, to which scripts/setup.sh adds python3-jsonschema (not another python3 that
+# may come first on PATH).
+find_program(SHELLSOUND_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SHELLSOUND_PYTHON3)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(SHELLSOUND_PYTHON3 ${Python3_EXECUTABLE})
+endif()
 # No include from a lower folder into a higher one (common -> meshes -> modal -> acoustics ->
 # synthesis -> validation -> cli).
 add_test(NAME Layout.IncludesGoOneWay
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_include_layers.py ${PROJECT_SOURCE_DIR})
+         COMMAND ${SHELLSOUND_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_include_layers.py ${PROJECT_SOURCE_DIR})
 # Every example scene in docs/examples against docs/scene.schema.json (and broken ones refused).
 add_test(NAME SceneSchema.ExamplesValidate
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_scene_schema.py ${PROJECT_SOURCE_DIR})
+         COMMAND ${SHELLSOUND_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_scene_schema.py ${PROJECT_SOURCE_DIR})
 # Every citation of the documentation in the code resolves to a section of docs/ (or README.md),
 # and nothing cites documents outside the repository.
 add_test(NAME Docs.CitationsResolve
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_citations.py ${PROJECT_SOURCE_DIR})
+         COMMAND ${SHELLSOUND_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_citations.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layout.IncludesGoOneWay SceneSchema.ExamplesValidate Docs.CitationsResolve
                      PROPERTIES LABELS fast TIMEOUT 60)
