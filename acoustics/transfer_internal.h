@@ -1,0 +1,38 @@
+#pragma once
+// What the transfer*.cpp sources share and nothing else uses: a band's solve (transfer_band.cpp)
+// hands each solution to the making of its map (transfer_mode_map.cpp), and sizes its mesh by
+// the data's degree, estimated with the sphere quadrature of transfer_expansion.cpp.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "acoustics/transfer.h"
+
+namespace shellsound::acoustics::transfer_detail {
+
+// The outgoing expansion's highest degree (its projection samples (n+1)(2n+2) points).
+constexpr int kMaxExpansionDegree = 48;
+
+// Degree N of the spherical-harmonic expansion of g on the sphere of radius a about center
+// holding all but 1e-4 of its energy (1 % in amplitude).
+int estimate_angular_degree(const NeumannData& g, const Eigen::Vector3d& center, double a);
+
+// What a band's solve fixes for every map it makes.
+struct MapSetting {
+  const Radiator& radiator;
+  const TransferOptions& options;
+  MeshPath path;
+  int degree;           // the band's angular degree: it sized the mesh and starts the angular grid
+  int resolved_degree;  // the highest degree the air mesh resolves on the expansion's sphere
+  const std::vector<Eigen::Vector3d>& held_out;  // directions the map's grid is checked in
+};
+
+// The map of solution `index` of the solver, at angular frequency omega, into *out (its map,
+// powers, statistics and errors; not its times or factorization): sampled on shells (from the
+// outgoing expansion or the FEM solution, as the preset says), fitted in FFAT terms, on an
+// angular grid refined until the held-out directions agree. Writes the field to vtu_path unless
+// it is empty.
+void map_solution(const HelmholtzPmlSolver& solver, int index, double omega, const std::string& vtu_path,
+                  const MapSetting& setting, ModeTransfer* out);
+
+}  // namespace shellsound::acoustics::transfer_detail
