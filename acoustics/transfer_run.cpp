@@ -39,8 +39,9 @@ namespace {
 // preset's terms fail; 4: the generic PML capped in wavelengths at high ka; 5: frequency bands
 // (one mesh, one factorization, GMRES near it); 6: a forced M's map starts where the degrees ≥ M
 // are below the fit tolerance; 7: the shells path's expansion drops the degrees finer than its
-// cube sphere resolves.
-constexpr int kTransferAlgorithmRevision = 7;
+// cube sphere resolves; 8: the air's K − k²M assembled once per mesh (the maps move by round-off,
+// 1e-12, but a resumed run must not mix the two).
+constexpr int kTransferAlgorithmRevision = 8;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
