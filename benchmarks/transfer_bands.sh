@@ -15,7 +15,7 @@ set -euo pipefail
 build=${1:-build}
 modes=${2:-out/demo/can.modes.h5}
 work=${3:-$(mktemp -d)}
-shellsound=$build/synthesis/shellsound
+shellsound=$build/cli/shellsound
 [[ -x $shellsound ]] || { echo "transfer_bands: $shellsound is missing; build it: cmake --build $build -j2 --target shellsound" >&2; exit 1; }
 [[ -f $modes ]] || { echo "transfer_bands: $modes is missing; make it: bash scripts/demo.sh" >&2; exit 1; }
 mkdir -p "$work"

@@ -16,7 +16,7 @@
 set -euo pipefail
 build=${1:-build}
 steps=${2:-"8 10 12 14 16 20 24"}
-shellsound=$build/synthesis/shellsound
+shellsound=$build/cli/shellsound
 bench=$build/benchmarks/bench_transfer_vs_naive
 for exe in "$shellsound" "$bench"; do
   [[ -x $exe ]] || { echo "transfer_vs_naive: $exe is missing; build it: cmake --build $build -j2 --target shellsound bench_transfer_vs_naive" >&2; exit 1; }
