@@ -21,4 +21,7 @@ add_library(shellsound_acoustics_fem ${SHELLSOUND_ACOUSTICS_FEM_SOURCES})
 target_include_directories(shellsound_acoustics_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(shellsound_acoustics_fem PRIVATE BOOST_NO_AUTO_PTR)
 target_compile_options(shellsound_acoustics_fem PRIVATE -Wno-deprecated-declarations)
-target_link_libraries(shellsound_acoustics_fem PUBLIC shellsound_acoustics MPI::MPI_C PRIVATE ${DEAL_II_TARGET_RELEASE})
+# METIS (libmetis-dev) orders the Helmholtz matrices for MUMPS: Debian's MUMPS has no METIS of its own.
+find_library(SHELLSOUND_METIS_LIBRARY metis REQUIRED)
+target_link_libraries(shellsound_acoustics_fem PUBLIC shellsound_acoustics MPI::MPI_C
+                      PRIVATE ${DEAL_II_TARGET_RELEASE} ${SHELLSOUND_METIS_LIBRARY})

@@ -1,7 +1,9 @@
 #include <mpi.h>
 #include <malloc.h>
+#include <metis.h>
 #include <zmumps_c.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -10,6 +12,7 @@
 #include "acoustics/complex_symmetric_solver.h"
 #include "common/mpi_session.h"
 #include "common/error.h"
+#include "common/log.h"
 
 namespace shellsound::acoustics {
 
@@ -19,10 +22,43 @@ const char* to_string(LinearSolverKind kind) { return kind == LinearSolverKind::
 #define ICNTL(I) icntl[(I)-1]
 #define INFOG(I) infog[(I)-1]
 #define INFO(I) info[(I)-1]
+#define RINFOG(I) rinfog[(I)-1]
+
+namespace {
+
+// Nested dissection of the matrix's graph by METIS (METIS_NodeND): the pivot position of each
+// variable, 1-based, as MUMPS's PERM_IN wants it. rows/cols: one triangle, 0-based.
+std::vector<int> metis_pivot_order(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
+  std::vector<idx_t> degree(size_t(n) + 1, 0);
+  for (size_t e = 0; e < rows.size(); ++e)
+    if (rows[e] != cols[e]) ++degree[size_t(rows[e]) + 1], ++degree[size_t(cols[e]) + 1];
+  std::vector<idx_t> xadj(size_t(n) + 1, 0);
+  for (int i = 0; i < n; ++i) xadj[size_t(i) + 1] = xadj[size_t(i)] + degree[size_t(i) + 1];
+  std::vector<idx_t> adjncy(size_t(xadj[size_t(n)])), next(xadj.begin(), xadj.end() - 1);
+  for (size_t e = 0; e < rows.size(); ++e)
+    if (rows[e] != cols[e]) {
+      adjncy[size_t(next[size_t(rows[e])]++)] = cols[e];
+      adjncy[size_t(next[size_t(cols[e])]++)] = rows[e];
+    }
+  idx_t nv = n;
+  idx_t options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);
+  options[METIS_OPTION_SEED] = 1;  // the same ordering on every run
+  const size_t count = static_cast<size_t>(n);
+  std::vector<idx_t> perm(count), iperm(count);
+  if (METIS_NodeND(&nv, xadj.data(), adjncy.data(), nullptr, options, perm.data(), iperm.data()) != METIS_OK)
+    throw NumericalError("METIS_NodeND failed to order the Helmholtz matrix");
+  std::vector<int> order(count);
+  for (int i = 0; i < n; ++i) order[size_t(i)] = int(iperm[size_t(i)]) + 1;  // iperm[i]: new position of i
+  return order;
+}
+
+}  // namespace
 
 struct ZmumpsSymmetricSolver::State {
   ZMUMPS_STRUC_C id{};
   std::vector<int> irn, jcn;  // 1-based, kept alive for MUMPS
+  std::vector<int> perm_in;   // 1-based pivot position of each variable (METIS), kept alive
   std::vector<std::complex<double>> values;
   bool initialized = false, analyzed = false, factorized = false;
 
@@ -53,7 +89,7 @@ ZmumpsSymmetricSolver::ZmumpsSymmetricSolver() : state_(std::make_unique<State>(
   id.ICNTL(2) = -1;
   id.ICNTL(3) = -1;
   id.ICNTL(4) = 0;
-  id.ICNTL(7) = 7;    // automatic ordering choice (Debian's MUMPS has SCOTCH, PORD, AMD; no METIS)
+  id.ICNTL(7) = 1;    // the pivot order is given (METIS, analyze)
   id.ICNTL(14) = 40;  // 40 % workspace slack over the analysis estimate
 }
 
@@ -66,15 +102,24 @@ ZmumpsSymmetricSolver::~ZmumpsSymmetricSolver() {
 
 void ZmumpsSymmetricSolver::analyze(int n, std::vector<int> rows, std::vector<int> cols) {
   auto& s = *state_;
-  s.irn = std::move(rows);
-  s.jcn = std::move(cols);
+  s.irn = rows;
+  s.jcn = cols;
   for (auto& r : s.irn) ++r;
   for (auto& c : s.jcn) ++c;
   s.id.n = n;
   s.id.nnz = MUMPS_INT8(s.irn.size());
   s.id.irn = s.irn.data();
   s.id.jcn = s.jcn.data();
+  // The pivot order: METIS's nested dissection (the automatic choice of Debian's MUMPS, PORD,
+  // took 13 % more flops and time on the can's 439k unknowns:
+  // docs/performance.md, "Air meshing and factorization experiments").
+  const double t0 = MPI_Wtime();
+  s.perm_in = metis_pivot_order(n, rows, cols);
+  s.id.perm_in = s.perm_in.data();
+  s.id.ICNTL(7) = 1;
   s.call(1, "analysis");
+  spdlog::debug("ZMUMPS analysis: {} unknowns, ordering {} (INFOG(7)), {:.3g} flops and {} MB estimated, {:.1f} s", n,
+                s.id.INFOG(7), s.id.RINFOG(1), s.id.INFOG(17), MPI_Wtime() - t0);
   s.analyzed = true;
   s.factorized = false;
 }
@@ -95,9 +140,12 @@ void ZmumpsSymmetricSolver::factorize(const std::vector<std::complex<double>>& v
   s.values = values;
   static_assert(sizeof(std::complex<double>) == sizeof(ZMUMPS_COMPLEX));
   s.id.a = reinterpret_cast<ZMUMPS_COMPLEX*>(s.values.data());
+  const double t0 = MPI_Wtime();
   for (int attempt = 0;; ++attempt) {
     try {
       s.call(2, "factorization");
+      spdlog::debug("ZMUMPS factorization: {:.3g} flops, {} MB, {:.1f} s", s.id.RINFOG(3), s.id.INFOG(22),
+                    MPI_Wtime() - t0);
       break;
     } catch (const NumericalError&) {
       // -8/-9: workspace too small for the pivoting that actually happened: grow and retry.

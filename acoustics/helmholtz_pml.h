@@ -79,14 +79,20 @@ class HelmholtzPmlSolver {
   // it); solutions are kept, indexed 0..data.size()-1, until the next call. Throws
   // NumericalError when a residual exceeds tolerance or a value is not finite.
   virtual void solve(const std::vector<NeumannData>& data) = 0;
-  // Solves at wavenumber k with the current factorization, made at a nearby wavenumber k0, as
-  // the preconditioner: A(k) is assembled (the factors are kept) and GMRES on A(k) A(k0)⁻¹
-  // iterates until ||A(k) x − b|| ≤ tolerance ||b|| for every datum. The preconditioned
-  // operator is I − A(k0)⁻¹ (A(k0) − A(k)), close to I for |k − k0| ≪ k away from resonances.
-  // Returns false, keeping no solution, when max_iterations are not enough (stats() then holds
-  // the relative residual GMRES reached): the caller factorizes at k. Throws NumericalError on
-  // non-finite values.
-  virtual bool solve_near(double k, const std::vector<NeumannData>& data, double tolerance, int max_iterations) = 0;
+  // Solves datum i at its own wavenumber ks[i] with the current factorization, made at a nearby
+  // wavenumber k0, as the preconditioner: GMRES on A(k_i) A(k0)⁻¹ for every datum in lockstep,
+  // so that each iteration applies the factors to all the data's vectors in one
+  // multi-right-hand-side solve (8 at once cost 1.7 single solves on the can's 439k unknowns),
+  // until ||A(k_i) x − b|| ≤ tolerance ||b||. A(k_i) is never assembled: it is applied as
+  // K v − k² M v + P(k) v, the PML cells' part P(k) held on the entries they touch. The
+  // preconditioned operator is I − A(k0)⁻¹ (A(k0) − A(k)), close to I for |k − k0| ≪ k away
+  // from resonances. Returns each datum's iterations, or −1 where max_iterations were not enough
+  // (that datum keeps no solution: the caller factorizes at its k); the solutions are indexed
+  // 0..data.size()-1 until the next solve. Throws NumericalError on non-finite values.
+  virtual std::vector<int> solve_near(const std::vector<double>& ks, const std::vector<NeumannData>& data,
+                                      double tolerance, int max_iterations) = 0;
+  // Bytes solve_near holds per datum beyond the factors, at most (its Krylov basis and P(k)).
+  virtual double solve_near_bytes_per_datum(int max_iterations) const = 0;
   // Complex pressure of solution `index` at points inside the physical region.
   virtual std::vector<std::complex<double>> pressure(int index, const std::vector<Eigen::Vector3d>& points) const = 0;
   // W = ½ Re ∮ p v̄_n dS with v_n = −iω u_n = −i (∂p/∂n_body)/(ρω): the power solution `index` radiates.

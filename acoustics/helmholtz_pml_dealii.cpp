@@ -229,17 +229,31 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     if (!air_assembled_) assemble_air();
     const double t0 = wall_seconds();
     const double k2 = k * k;
-    for (unsigned row = 0; row < matrix_.m(); ++row) {
-      auto a = matrix_.begin(row);
-      auto stiffness = air_stiffness_.begin(row), mass = air_mass_.begin(row);
-      for (; a != matrix_.end(row); ++a, ++stiffness, ++mass) a->value() = stiffness->value() - k2 * mass->value();
-    }
+    size_t e = 0;
+    for (unsigned row = 0; row < matrix_.m(); ++row)
+      for (auto a = matrix_.begin(row); a != matrix_.end(row); ++a, ++e)
+        a->value() = air_stiffness_[e] - k2 * air_mass_[e];
+    for_each_pml_cell_matrix(k, [&](size_t, const std::vector<types::global_dof_index>& dofs,
+                                    const FullMatrix<cplx>& cell_matrix) {
+      for (unsigned i = 0; i < dofs.size(); ++i)
+        for (unsigned j = 0; j < dofs.size(); ++j) matrix_.add(dofs[i], dofs[j], cell_matrix(i, j));
+    });
+    stats_.assemble_seconds = wall_seconds() - t0 + air_assemble_seconds_;
+    air_assemble_seconds_ = 0;  // counted once, with the first wavenumber
+  }
+
+  // The element matrices of the cells in the PML at wavenumber k, handed to add(c, dofs, matrix)
+  // for the c-th of pml_cells_.
+  template <class Add>
+  void for_each_pml_cell_matrix(double k, Add add) const {
+    const double k2 = k * k;
     FEValues<3> fe_values(*mapping_, *fe_, quadrature_,
                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
     const unsigned n = fe_->n_dofs_per_cell();
     FullMatrix<cplx> cell_matrix(n, n);
     std::vector<types::global_dof_index> dofs(n);
-    for (const auto& cell : pml_cells_) {
+    for (size_t c = 0; c < pml_cells_.size(); ++c) {
+      const auto& cell = pml_cells_[c];
       fe_values.reinit(cell);
       cell_matrix = cplx(0);
       for (const unsigned q : fe_values.quadrature_point_indices()) {
@@ -266,11 +280,52 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
       for (unsigned i = 0; i < n; ++i)
         for (unsigned j = 0; j < i; ++j) cell_matrix(j, i) = cell_matrix(i, j);
       cell->get_dof_indices(dofs);
-      for (unsigned i = 0; i < n; ++i)
-        for (unsigned j = 0; j < n; ++j) matrix_.add(dofs[i], dofs[j], cell_matrix(i, j));
+      add(c, dofs, cell_matrix);
     }
-    stats_.assemble_seconds = wall_seconds() - t0 + air_assemble_seconds_;
-    air_assemble_seconds_ = 0;  // counted once, with the first wavenumber
+  }
+
+  // P(k): the PML cells' part of A(k) on the entries they touch (pml_rows_, pml_cols_).
+  std::vector<cplx> pml_part(double k) {
+    if (!air_assembled_) assemble_air();
+    const unsigned n = fe_->n_dofs_per_cell();
+    if (pml_entry_of_cell_.empty() && !pml_cells_.empty()) {  // the entry table, once per mesh
+      std::vector<int> compact(sparsity_.n_nonzero_elements(), -1);
+      pml_entry_of_cell_.resize(pml_cells_.size() * n * n);
+      std::vector<types::global_dof_index> dofs(n);
+      for (size_t c = 0; c < pml_cells_.size(); ++c) {
+        pml_cells_[c]->get_dof_indices(dofs);
+        for (unsigned i = 0; i < n; ++i)
+          for (unsigned j = 0; j < n; ++j) {
+            int& slot = compact[sparsity_(dofs[i], dofs[j])];
+            if (slot < 0) {
+              slot = int(pml_rows_.size());
+              pml_rows_.push_back(unsigned(dofs[i]));
+              pml_cols_.push_back(unsigned(dofs[j]));
+            }
+            pml_entry_of_cell_[(c * n + i) * n + j] = slot;
+          }
+      }
+    }
+    std::vector<cplx> values(pml_rows_.size(), cplx(0));
+    for_each_pml_cell_matrix(k, [&](size_t c, const std::vector<types::global_dof_index>&,
+                                    const FullMatrix<cplx>& cell_matrix) {
+      for (unsigned i = 0; i < n; ++i)
+        for (unsigned j = 0; j < n; ++j) values[size_t(pml_entry_of_cell_[(c * n + i) * n + j])] += cell_matrix(i, j);
+    });
+    return values;
+  }
+
+  // w = A(k) z = K z − k² M z + P(k) z, P(k) from pml_part(k).
+  void apply_matrix(double k, const std::vector<cplx>& pml, const Vector<cplx>& z, Vector<cplx>& w) const {
+    const double k2 = k * k;
+    size_t e = 0;
+    for (unsigned row = 0; row < sparsity_.n_rows(); ++row) {
+      cplx sum = 0;
+      for (auto it = sparsity_.begin(row); it != sparsity_.end(row); ++it, ++e)
+        sum += (air_stiffness_[e] - k2 * air_mass_[e]) * z[it->column()];
+      w[row] = sum;
+    }
+    for (size_t p = 0; p < pml.size(); ++p) w[pml_rows_[p]] += pml[p] * z[pml_cols_[p]];
   }
 
   // K_ij = ∫ ∇φ_j·∇φ_i and M_ij = ∫ φ_j φ_i over the cells whose quadrature points all lie
@@ -278,8 +333,7 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   // pml_cells_ for assemble(k).
   void assemble_air() {
     const double t0 = wall_seconds();
-    air_stiffness_.reinit(sparsity_);
-    air_mass_.reinit(sparsity_);
+    SparseMatrix<double> air_stiffness(sparsity_), air_mass(sparsity_);
     pml_cells_.clear();
     FEValues<3> fe_values(*mapping_, *fe_, quadrature_,
                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
@@ -308,9 +362,18 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
       for (unsigned i = 0; i < n; ++i)
         for (unsigned j = 0; j < i; ++j) cell_stiffness(j, i) = cell_stiffness(i, j), cell_mass(j, i) = cell_mass(i, j);
       cell->get_dof_indices(dofs);
-      air_stiffness_.add(dofs, cell_stiffness);
-      air_mass_.add(dofs, cell_mass);
+      air_stiffness.add(dofs, cell_stiffness);
+      air_mass.add(dofs, cell_mass);
     }
+    air_stiffness_.clear();
+    air_mass_.clear();
+    air_stiffness_.reserve(sparsity_.n_nonzero_elements());
+    air_mass_.reserve(sparsity_.n_nonzero_elements());
+    for (unsigned row = 0; row < sparsity_.n_rows(); ++row)
+      for (auto s = air_stiffness.begin(row), m = air_mass.begin(row); s != air_stiffness.end(row); ++s, ++m) {
+        air_stiffness_.push_back(s->value());
+        air_mass_.push_back(m->value());
+      }
     air_assembled_ = true;
     air_assemble_seconds_ = wall_seconds() - t0;
     spdlog::debug("Helmholtz assembly: K and M of {} air cells once, {} PML cells per wavenumber ({:.2f} s)",
@@ -358,109 +421,183 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
     return rhs;
   }
 
-  // v ← A(k0)⁻¹ v with the current factors.
-  void apply_factors(Vector<cplx>& v) {
+  // v_i ← A(k0)⁻¹ v_i with the current factors, for every vector of the block in one solve.
+  void apply_factors(std::vector<Vector<cplx>*> block) {
+    if (block.empty()) return;
     if (solver_kind_ == LinearSolverKind::zmumps) {
-      std::vector<cplx> block(v.begin(), v.end());
-      zmumps_.solve(block, 1);
-      std::copy(block.begin(), block.end(), v.begin());
+      const size_t n = block.front()->size();
+      std::vector<cplx> columns(n * block.size());
+      for (size_t c = 0; c < block.size(); ++c) std::copy(block[c]->begin(), block[c]->end(), columns.begin() + c * n);
+      zmumps_.solve(columns, int(block.size()));
+      for (size_t c = 0; c < block.size(); ++c)
+        std::copy(columns.begin() + c * n, columns.begin() + (c + 1) * n, block[c]->begin());
     } else {
-      umfpack_->solve(v);
+      for (Vector<cplx>* v : block) umfpack_->solve(*v);
     }
   }
 
-  // Right-preconditioned GMRES from x = 0 (no restart): Arnoldi on A P⁻¹ with modified
-  // Gram–Schmidt, complex Givens rotations on the Hessenberg matrix, x = P⁻¹ V y at the end.
-  // Returns the iterations taken, or −1 when max_iterations did not reach the tolerance.
-  int gmres(const Vector<cplx>& b, Vector<cplx>& x, double tolerance, int max_iterations) {
-    const size_t n = b.size();
-    const double beta = b.l2_norm();
-    x.reinit(n);
-    if (beta == 0) return 0;
+  // One datum's right-preconditioned GMRES from x = 0 (no restart): Arnoldi on A P⁻¹ with
+  // modified Gram–Schmidt, complex Givens rotations on the Hessenberg matrix, x = P⁻¹ V y at the
+  // end (P: the factors). Its steps are taken in lockstep with the other data's (solve_near).
+  struct Krylov {
+    double k = 0;
+    std::vector<cplx> pml;  // P(k)
+    Vector<cplx> b;
+    double beta = 0;
+    std::vector<Vector<cplx>> basis;
+    std::vector<std::vector<cplx>> h;  // h[j][i]: column j of the Hessenberg matrix
+    std::vector<double> cs;
+    std::vector<cplx> sn, g;
+    int iterations = 0;  // > 0: converged in this many; −1: not within max_iterations
+    double residual = 1;  // relative residual estimate, |g_{j+1}| / β
+    bool running() const { return iterations == 0; }
+  };
+
+  // Arnoldi step j of system s on w = A(k) P⁻¹ v_j; marks it converged at the tolerance.
+  void arnoldi_step(Krylov& s, int j, Vector<cplx>& w, double tolerance) const {
     auto dot = [](const Vector<cplx>& u, const Vector<cplx>& v) {  // u^H v
       cplx sum = 0;
       for (size_t i = 0; i < u.size(); ++i) sum += std::conj(u[i]) * v[i];
       return sum;
     };
-    const int m = max_iterations;
-    std::vector<Vector<cplx>> basis;
-    basis.reserve(size_t(m) + 1);
-    basis.push_back(b);
-    basis.back() /= cplx(beta);
-    const size_t columns = static_cast<size_t>(m);
-    std::vector<std::vector<cplx>> h(columns, std::vector<cplx>(columns + 1, 0.0));  // h[j][i]: column j
-    std::vector<double> cs(columns);
-    std::vector<cplx> sn(columns), g(columns + 1, 0.0);
-    g[0] = beta;
-    int done = -1;
-    Vector<cplx> w(n), z(n);
-    for (int j = 0; j < m; ++j) {
-      z = basis[size_t(j)];
-      apply_factors(z);
-      matrix_.vmult(w, z);
-      auto& col = h[size_t(j)];
-      for (int i = 0; i <= j; ++i) {
-        col[size_t(i)] = dot(basis[size_t(i)], w);
-        w.add(-col[size_t(i)], basis[size_t(i)]);
-      }
-      const double norm = w.l2_norm();
-      col[size_t(j) + 1] = norm;
-      for (int i = 0; i < j; ++i) {  // the earlier rotations, then a new one that zeroes h(j+1, j)
-        const cplx a = col[size_t(i)], c = col[size_t(i) + 1];
-        col[size_t(i)] = cs[size_t(i)] * a + sn[size_t(i)] * c;
-        col[size_t(i) + 1] = -std::conj(sn[size_t(i)]) * a + cs[size_t(i)] * c;
-      }
-      const cplx a = col[size_t(j)];
-      const double nu = std::hypot(std::abs(a), norm);
-      cs[size_t(j)] = std::abs(a) / nu;
-      sn[size_t(j)] = std::abs(a) > 0 ? (a / std::abs(a)) * norm / nu : cplx(1);
-      col[size_t(j)] = std::abs(a) > 0 ? a / std::abs(a) * nu : cplx(norm);
-      col[size_t(j) + 1] = 0;
-      g[size_t(j) + 1] = -std::conj(sn[size_t(j)]) * g[size_t(j)];
-      g[size_t(j)] = cs[size_t(j)] * g[size_t(j)];
-      if (!std::isfinite(std::abs(g[size_t(j) + 1])))
-        throw NumericalError("GMRES on the Helmholtz matrix produced non-finite values");
-      gmres_residual_ = std::abs(g[size_t(j) + 1]) / beta;
-      if (std::abs(g[size_t(j) + 1]) <= tolerance * beta || norm == 0) {
-        done = j + 1;
-        break;
-      }
-      basis.emplace_back(w);
-      basis.back() /= cplx(norm);
+    const size_t jj = size_t(j);
+    s.h.emplace_back(jj + 2, cplx(0));
+    auto& col = s.h.back();
+    for (size_t i = 0; i <= jj; ++i) {
+      col[i] = dot(s.basis[i], w);
+      w.add(-col[i], s.basis[i]);
     }
-    if (done < 0) return -1;
-    std::vector<cplx> y(static_cast<size_t>(done));
-    for (int i = done - 1; i >= 0; --i) {
-      cplx sum = g[size_t(i)];
-      for (int l = i + 1; l < done; ++l) sum -= h[size_t(l)][size_t(i)] * y[size_t(l)];
-      y[size_t(i)] = sum / h[size_t(i)][size_t(i)];
+    const double norm = w.l2_norm();
+    col[jj + 1] = norm;
+    for (size_t i = 0; i < jj; ++i) {  // the earlier rotations, then a new one that zeroes h(j+1, j)
+      const cplx a = col[i], c = col[i + 1];
+      col[i] = s.cs[i] * a + s.sn[i] * c;
+      col[i + 1] = -std::conj(s.sn[i]) * a + s.cs[i] * c;
     }
-    for (int i = 0; i < done; ++i) x.add(y[size_t(i)], basis[size_t(i)]);
-    apply_factors(x);
-    return done;
+    const cplx a = col[jj];
+    const double nu = std::hypot(std::abs(a), norm);
+    s.cs.push_back(std::abs(a) / nu);
+    s.sn.push_back(std::abs(a) > 0 ? (a / std::abs(a)) * norm / nu : cplx(1));
+    col[jj] = std::abs(a) > 0 ? a / std::abs(a) * nu : cplx(norm);
+    col[jj + 1] = 0;
+    s.g.push_back(-std::conj(s.sn[jj]) * s.g[jj]);
+    s.g[jj] = s.cs[jj] * s.g[jj];
+    if (!std::isfinite(std::abs(s.g[jj + 1])))
+      throw NumericalError("GMRES on the Helmholtz matrix produced non-finite values");
+    s.residual = std::abs(s.g[jj + 1]) / s.beta;
+    if (std::abs(s.g[jj + 1]) <= tolerance * s.beta || norm == 0) {
+      s.iterations = j + 1;
+      return;
+    }
+    s.basis.emplace_back(w);
+    s.basis.back() /= cplx(norm);
   }
 
-  bool solve_near(double k, const std::vector<NeumannData>& data, double tolerance, int max_iterations) override {
-    assemble(k);
-    const double t0 = wall_seconds();
-    std::vector<Vector<cplx>> rhs(data.size()), solutions(data.size());
-    int worst = 0;
-    for (size_t m = 0; m < data.size(); ++m) {
-      rhs[m] = assemble_rhs(data[m]);
-      const int iterations = gmres(rhs[m], solutions[m], tolerance, max_iterations);
-      if (iterations < 0) {
-        stats_.max_relative_residual = gmres_residual_;  // where GMRES stopped
-        return false;
+  // y from the triangular system, then x = V y (P⁻¹ is applied by the caller).
+  static Vector<cplx> krylov_combination(const Krylov& s) {
+    const int done = s.iterations;
+    std::vector<cplx> y(static_cast<size_t>(done));
+    for (int i = done - 1; i >= 0; --i) {
+      cplx sum = s.g[size_t(i)];
+      for (int l = i + 1; l < done; ++l) sum -= s.h[size_t(l)][size_t(i)] * y[size_t(l)];
+      y[size_t(i)] = sum / s.h[size_t(i)][size_t(i)];
+    }
+    Vector<cplx> x(s.b.size());
+    for (int i = 0; i < done; ++i) x.add(y[size_t(i)], s.basis[size_t(i)]);
+    return x;
+  }
+
+  double solve_near_bytes_per_datum(int max_iterations) const override {
+    const double n = double(dof_handler_.n_dofs()), entry = sizeof(cplx);
+    // Before the first pml_part the PML's entries are not counted yet: at most a third of all.
+    const double pml_entries =
+        pml_rows_.empty() ? double(sparsity_.n_nonzero_elements()) / 3 : double(pml_rows_.size());
+    return (max_iterations + 4) * n * entry + pml_entries * entry;
+  }
+
+  std::vector<int> solve_near(const std::vector<double>& ks, const std::vector<NeumannData>& data, double tolerance,
+                              int max_iterations) override {
+    if (ks.size() != data.size()) throw std::invalid_argument("solve_near: ks and data differ in length");
+    const double t_assemble = wall_seconds();
+    const size_t count = data.size(), n = dof_handler_.n_dofs();
+    std::vector<Krylov> systems(count);
+    for (size_t d = 0; d < count; ++d) {
+      Krylov& s = systems[d];
+      s.k = ks[d];
+      s.pml = d > 0 && ks[d] == ks[d - 1] ? systems[d - 1].pml : pml_part(ks[d]);
+      s.b = assemble_rhs(data[d]);
+      s.beta = s.b.l2_norm();
+      s.g.push_back(s.beta);
+      if (s.beta == 0) {
+        s.iterations = 1;  // x = 0
+        s.g = {0};
+        s.h = {{cplx(1), cplx(0)}};
+        s.basis.emplace_back(n);
+        continue;
       }
-      worst = std::max(worst, iterations);
+      s.basis.push_back(s.b);
+      s.basis.back() /= cplx(s.beta);
+    }
+    stats_.assemble_seconds = wall_seconds() - t_assemble;
+    const double t0 = wall_seconds();
+    std::vector<Vector<cplx>> z(count, Vector<cplx>(n));
+    Vector<cplx> w(n);
+    for (int j = 0; j < max_iterations; ++j) {
+      std::vector<Vector<cplx>*> block;
+      std::vector<size_t> running;
+      for (size_t d = 0; d < count; ++d)
+        if (systems[d].running()) {
+          z[d] = systems[d].basis[size_t(j)];
+          block.push_back(&z[d]);
+          running.push_back(d);
+        }
+      if (running.empty()) break;
+      apply_factors(block);
+      for (const size_t d : running) {
+        apply_matrix(systems[d].k, systems[d].pml, z[d], w);
+        arnoldi_step(systems[d], j, w, tolerance);
+      }
+    }
+    // x = P⁻¹ V y for the converged data, in one solve.
+    std::vector<int> iterations(count);
+    std::vector<Vector<cplx>> solutions(count);
+    std::vector<Vector<cplx>*> block;
+    stats_.max_relative_residual = 0;
+    int worst = 0;
+    for (size_t d = 0; d < count; ++d) {
+      Krylov& s = systems[d];
+      if (s.running()) s.iterations = -1;
+      iterations[d] = s.iterations;
+      if (s.iterations < 0) {
+        stats_.max_relative_residual = std::max(stats_.max_relative_residual, s.residual);  // where GMRES stopped
+        continue;
+      }
+      solutions[d] = krylov_combination(s);
+      s.basis.clear();
+      if (s.beta > 0) block.push_back(&solutions[d]);
+      worst = std::max(worst, s.iterations);
+    }
+    apply_factors(block);
+    // Every solution is checked against its own A(k): the recurrence's estimate may drift from
+    // ||A x − b||; such a datum counts as not converged.
+    for (size_t d = 0; d < count; ++d) {
+      if (iterations[d] < 0) continue;
+      apply_matrix(systems[d].k, systems[d].pml, solutions[d], w);
+      w -= systems[d].b;
+      const double rel = systems[d].beta > 0 ? w.l2_norm() / systems[d].beta : w.l2_norm();
+      if (!std::isfinite(rel) || !std::isfinite(solutions[d].l2_norm()))
+        throw NumericalError("GMRES on the Helmholtz matrix produced non-finite values");
+      if (rel > 10 * tolerance) {
+        iterations[d] = -1;
+        solutions[d] = Vector<cplx>();
+      }
+      stats_.max_relative_residual = std::max(stats_.max_relative_residual, rel);
     }
     data_ = data;
     solutions_ = std::move(solutions);
-    check_residuals(rhs);
-    if (stats_.max_relative_residual > 10 * tolerance) return false;  // the recurrence drifted from A x − b
     stats_.iterations = worst;
     stats_.solve_seconds = wall_seconds() - t0;
-    return true;
+    return iterations;
   }
 
   void solve(const std::vector<NeumannData>& data) override {
@@ -592,14 +729,16 @@ class DealiiHelmholtz final : public HelmholtzPmlSolver {
   DoFHandler<3> dof_handler_;
   SparsityPattern sparsity_;
   SparseMatrix<cplx> matrix_;
-  // The air's k-independent parts of the matrix (assemble_air) and the cells assembled per k.
-  SparseMatrix<double> air_stiffness_, air_mass_;
+  // The air's k-independent parts of the matrix (assemble_air), in the sparsity pattern's order
+  // of entries, and the cells assembled per k, with the entries they touch (pml_part).
+  std::vector<double> air_stiffness_, air_mass_;
   std::vector<DoFHandler<3>::active_cell_iterator> pml_cells_;
+  std::vector<unsigned> pml_rows_, pml_cols_;
+  std::vector<int> pml_entry_of_cell_;  // (cell, i, j) -> index into pml_rows_/pml_cols_
   bool air_assembled_ = false;
   double air_assemble_seconds_ = 0;
   std::unique_ptr<GridTools::Cache<3>> cache_;
   ZmumpsSymmetricSolver zmumps_;
-  double gmres_residual_ = 0;  // the last GMRES iteration's relative residual estimate
   std::unique_ptr<SparseDirectUMFPACK> umfpack_;
   std::vector<NeumannData> data_;
   std::vector<Vector<cplx>> solutions_;

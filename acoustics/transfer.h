@@ -59,16 +59,19 @@ std::vector<ModeTransfer> transfer_modes(const Radiator& radiator, double omega,
 
 // The modes of one frequency band: one air mesh, sized for the band's highest frequency and
 // every datum's degree (and, on screens, the shortest structural_wavelength, as in
-// transfer_modes); one factorization at the frequency nearest the band's geometric middle; each
-// other frequency solved by GMRES preconditioned with it (HelmholtzPmlSolver::solve_near), or
-// factorized itself when GMRES does not converge. Data at one frequency (a degenerate
-// multiplet) share a solve. Data with solve[i] false are not solved but still size the mesh
-// and place the factorization, so that a band resumed with some modes done is solved exactly as
-// the whole band was. on_done(i, result) is called as each datum's map is finished.
+// transfer_modes), and its analysis. The band holds one or more factorization bands
+// (factor_band): each is factorized once, at the frequency nearest its geometric middle, and its
+// other frequencies are solved by GMRES preconditioned with that factorization, in lockstep
+// (HelmholtzPmlSolver::solve_near), or factorized themselves where GMRES does not converge.
+// Data at one frequency (a degenerate multiplet) share a solve. Data with solve[i] false are not
+// solved but still size the mesh and place the factorizations, so that a band resumed with some
+// modes done, or solved for some modes only (--modes), is solved exactly as the whole band was.
+// on_done(i, result) is called as each datum's map is finished.
 struct TransferBand {
   std::vector<double> omegas;        // per datum (rad/s)
   std::vector<NeumannData> data;
   std::vector<char> solve;           // per datum; empty: all
+  std::vector<int> factor_band;      // per datum, ascending with frequency; empty: one factorization band
   std::vector<std::string> vtu_paths;
   double structural_wavelength = 0;  // m; 0: unknown
 };

@@ -64,8 +64,9 @@ std::vector<double> shell_layer_radii(double a, double r_pml, double r_ext, doub
 // Every datum has a frequency that radiates, and the band's lists have one length.
 void check_band(const TransferBand& band) {
   const size_t count = band.data.size();
-  if (band.omegas.size() != count || (!band.solve.empty() && band.solve.size() != count))
-    throw std::invalid_argument("transfer_band: omegas, data and solve differ in length");
+  if (band.omegas.size() != count || (!band.solve.empty() && band.solve.size() != count) ||
+      (!band.factor_band.empty() && band.factor_band.size() != count))
+    throw std::invalid_argument("transfer_band: omegas, data, solve and factor_band differ in length");
   for (const double omega : band.omegas)
     if (!(omega > 0) || !std::isfinite(omega))
       throw InputError("a mode at " + std::to_string(omega / (2 * M_PI)) + " Hz cannot radiate",
@@ -181,19 +182,16 @@ AirSolver solver_on_tetrahedra(const Radiator& radiator, const TransferBand& ban
   // Near the object fields vary on the object's scale: refine there (graded away from it).
   spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_simplex);
   spec.open_screen = radiator.open_screen;
-  // A screen's air mesh needs faces that resolve the sound near the object and the data's
-  // variation, not the modal mesh's elements (20k on the default can, 3.7 mm, 419k unknowns at
-  // 55 Hz): remesh the surface when that is at least twice as coarse.
   TriMesh acoustic_surface;
   const TriMesh* surface = &radiator.surface;
-  if (radiator.open_screen && band.structural_wavelength > 0 && !options.keep_object_triangles) {  // 0: unknown
-    const double h_surface = std::min({P.max_layer_ratio * a, band.structural_wavelength / 8, h_simplex});
-    if (h_surface > 2 * mean_edge_length(radiator.surface, build_edge_topology(radiator.surface))) {
-      acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
-      surface = &acoustic_surface;
-      spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", h_surface * 1e3,
-                    radiator.surface.num_triangles(), acoustic_surface.num_triangles());
-    }
+  const double h_surface =
+      transfer_detail::screen_surface_size(radiator, 2 * M_PI * options.medium.sound_speed / lambda,
+                                           band.structural_wavelength, options);
+  if (h_surface > 0) {
+    acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
+    surface = &acoustic_surface;
+    spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", h_surface * 1e3,
+                  radiator.surface.num_triangles(), acoustic_surface.num_triangles());
   }
   const double t_mesh = wall_seconds();
   const TetDomainMesh mesh = make_acoustic_domain(*surface, spec);
@@ -259,27 +257,16 @@ struct Factorization {
   }
 };
 
-// The data of one frequency omega solved: by GMRES preconditioned with the factorization at
-// factor_omega, when omega is not that one and the band has iterations to spend; by a
-// factorization at omega otherwise, or when GMRES does not converge.
-void solve_group(Factorization& factorization, double omega, double factor_omega, bool at_factor,
-                 const std::vector<NeumannData>& group, const TransferPreset& P) {
-  HelmholtzPmlSolver& solver = factorization.solver;
-  const double c = factorization.sound_speed;
-  bool solved = false;
-  if (!at_factor && P.band_max_iterations > 0) {
-    factorization.at(factor_omega);
-    solved = solver.solve_near(omega / c, group, P.band_tolerance, P.band_max_iterations);
-    if (!solved)
-      spdlog::info("transfer: {:.1f} Hz: GMRES on the {:.1f} Hz factorization did not reach {:.0e} in {} "
-                   "iterations (it reached {:.1e}); factorizing at {:.1f} Hz",
-                   omega / (2 * M_PI), factor_omega / (2 * M_PI), P.band_tolerance, P.band_max_iterations,
-                   solver.stats().max_relative_residual, omega / (2 * M_PI));
-  }
-  if (!solved) {
-    factorization.at(omega);
-    solver.solve(group);
-  }
+// At most this many data iterate in lockstep (one multi-right-hand-side solve per iteration):
+// the factors' solve costs 0.74 s for one right-hand side and 1.29 s for eight on the can's
+// 439k unknowns, and little more is gained beyond.
+constexpr size_t kMaxLockstepData = 12;
+
+// How many data solve_near may take at once: what a quarter of the available memory holds.
+size_t lockstep_data(const HelmholtzPmlSolver& solver, int max_iterations) {
+  const double have = available_memory_bytes(), each = solver.solve_near_bytes_per_datum(max_iterations);
+  if (!(have > 0) || !(each > 0)) return 1;
+  return std::clamp(size_t(0.25 * have / each), size_t(1), kMaxLockstepData);
 }
 
 // Where datum `slot`'s field is written (empty: nowhere).
@@ -288,6 +275,24 @@ std::string vtu_path_of(const TransferBand& band, size_t slot) {
 }
 
 }  // namespace
+
+namespace transfer_detail {
+
+// A screen's air mesh needs faces that resolve the sound near the object and the data's
+// variation, not the modal mesh's elements (20k on the default can, 3.7 mm, 419k unknowns at
+// 55 Hz): the surface is remeshed when that is at least twice as coarse.
+double screen_surface_size(const Radiator& radiator, double omega_top, double structural_wavelength,
+                           const TransferOptions& options) {
+  if (!radiator.open_screen || !(structural_wavelength > 0) || options.keep_object_triangles) return 0;
+  const TransferPreset& P = options.preset;
+  const double lambda = 2 * M_PI * options.medium.sound_speed / omega_top;
+  const double h_simplex = std::min(P.fe_degree, 2) * lambda / P.points_per_wavelength;
+  const double h_surface =
+      std::min({P.max_layer_ratio * radiator.bounding_radius, structural_wavelength / 8, h_simplex});
+  return h_surface > 2 * mean_edge_length(radiator.surface, build_edge_topology(radiator.surface)) ? h_surface : 0;
+}
+
+}  // namespace transfer_detail
 
 std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const TransferBand& band,
                                         const TransferOptions& options, int angular_degree,
@@ -324,42 +329,113 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
   const std::vector<Eigen::Vector3d> held_out = held_out_directions(options.seed);
   const transfer_detail::MapSetting setting{radiator, options, path, degree, air.resolved_degree, held_out};
 
-  // Each frequency: factorized, or solved near the factorization; each solution mapped.
-  const SolveOrder plan = solve_order(band.omegas, omega_min, omega_max);
+  // Each factorization band in turn: its factorization, at its middle frequency (even when none of
+  // its data is to be solved: --modes must give the same maps as a run of every mode), its data
+  // solved directly; then its other frequencies' data, ascending, by GMRES on that factorization
+  // in lockstep groups; a datum GMRES does not bring to the tolerance is solved on a
+  // factorization of its own frequency, after all the others, so that the band's factorization
+  // is made once.
   Factorization factorization{solver, c};
   std::vector<ModeTransfer> results(count);
-  double unshared = wall_seconds() - t_start;  // mesh and set-up, charged to the first modes solved
-  for (const size_t f : plan.order) {
-    const double omega = plan.frequencies[f];
-    std::vector<size_t> slots;
+  std::vector<char> finished(count, 0);
+  double unshared = wall_seconds() - t_start;  // set-up not yet charged to a mode (mesh, factorization)
+  auto factor_band_of = [&](size_t i) { return band.factor_band.empty() ? 0 : band.factor_band[i]; };
+  const int factor_bands =
+      band.factor_band.empty() ? 1 : *std::max_element(band.factor_band.begin(), band.factor_band.end()) + 1;
+  for (int fb = 0; fb < factor_bands; ++fb) {
+    std::vector<double> fb_omegas;
     for (size_t i = 0; i < count; ++i)
-      if (band.omegas[i] == omega && to_solve(i)) slots.push_back(i);
-    const double t_group = wall_seconds();
-    if (f == plan.factor) factorization.at(omega);
-    if (slots.empty()) {
-      unshared += wall_seconds() - t_group;
-      continue;
+      if (factor_band_of(i) == fb) fb_omegas.push_back(band.omegas[i]);
+    if (fb_omegas.empty()) continue;
+    const SolveOrder plan = solve_order(fb_omegas, *std::min_element(fb_omegas.begin(), fb_omegas.end()),
+                                        *std::max_element(fb_omegas.begin(), fb_omegas.end()));
+    const double factor_omega = plan.frequencies[plan.factor];
+    auto slots_at = [&](double omega) {
+      std::vector<size_t> slots;
+      for (size_t i = 0; i < count; ++i)
+        if (factor_band_of(i) == fb && band.omegas[i] == omega && to_solve(i) && !finished[i]) slots.push_back(i);
+      return slots;
+    };
+    // Maps the solver's solutions `solution[j]` of the data `slots[j]` and hands them on, sharing
+    // `seconds` (and the unshared set-up) between them.
+    auto map_and_report = [&](const std::vector<size_t>& slots, const std::vector<int>& solution,
+                              const std::vector<int>& iterations, double seconds) {
+      const double t_map = wall_seconds();
+      for (size_t j = 0; j < slots.size(); ++j) {
+        const size_t i = slots[j];
+        transfer_detail::map_solution(solver, solution[j], band.omegas[i], vtu_path_of(band, i), setting, &results[i]);
+        results[i].factored_at_hz = factorization.omega / (2 * M_PI);
+        results[i].stats.iterations = iterations[j];
+        finished[i] = 1;
+      }
+      const double each = (seconds + wall_seconds() - t_map + unshared) / double(slots.size());
+      unshared = 0;
+      for (const size_t i : slots) {
+        results[i].seconds = results[i].map.solve_seconds = each;
+        if (on_done) on_done(i, results[i]);
+      }
+    };
+    auto solve_directly = [&](double omega) {
+      const std::vector<size_t> slots = slots_at(omega);
+      const double t0 = wall_seconds();
+      factorization.at(omega);
+      if (slots.empty()) {
+        unshared += wall_seconds() - t0;
+        return;
+      }
+      std::vector<NeumannData> group;
+      std::vector<int> solution;
+      for (const size_t i : slots) group.push_back(data[i]), solution.push_back(int(solution.size()));
+      solver.solve(group);
+      const HelmholtzStats& st = solver.stats();
+      spdlog::debug("transfer: {:.1f} Hz factorized and solved in {:.1f} s: assembly {:.1f} s, factorization {:.1f} s, "
+                    "solve {:.1f} s", omega / (2 * M_PI), wall_seconds() - t0, st.assemble_seconds, st.factor_seconds,
+                    st.solve_seconds);
+      map_and_report(slots, solution, std::vector<int>(slots.size(), 0), wall_seconds() - t0);
+    };
+    solve_directly(factor_omega);
+
+    std::vector<size_t> near;  // the other data, ascending in frequency
+    for (const size_t f : plan.order)
+      if (f != plan.factor)
+        for (const size_t i : slots_at(plan.frequencies[f])) near.push_back(i);
+    if (P.band_max_iterations > 0 && !near.empty()) {
+      const size_t batch = lockstep_data(solver, P.band_max_iterations);
+      for (size_t first = 0; first < near.size(); first += batch) {
+        const std::vector<size_t> slots(near.begin() + long(first),
+                                        near.begin() + long(std::min(near.size(), first + batch)));
+        std::vector<double> ks;
+        std::vector<NeumannData> group;
+        for (const size_t i : slots) ks.push_back(band.omegas[i] / c), group.push_back(data[i]);
+        const double t0 = wall_seconds();
+        factorization.at(factor_omega);
+        const std::vector<int> iterations = solver.solve_near(ks, group, P.band_tolerance, P.band_max_iterations);
+        const HelmholtzStats& st = solver.stats();
+        spdlog::debug("transfer: {} data at {:.1f}-{:.1f} Hz by GMRES on the {:.1f} Hz factorization in {:.1f} s (at "
+                      "most {} iterations): assembly {:.1f} s, iterations {:.1f} s",
+                      slots.size(), band.omegas[slots.front()] / (2 * M_PI), band.omegas[slots.back()] / (2 * M_PI),
+                      factor_omega / (2 * M_PI), wall_seconds() - t0, st.iterations, st.assemble_seconds,
+                      st.solve_seconds);
+        std::vector<size_t> converged;
+        std::vector<int> solution, converged_iterations;
+        for (size_t j = 0; j < slots.size(); ++j) {
+          if (iterations[j] > 0) {
+            converged.push_back(slots[j]);
+            solution.push_back(int(j));
+            converged_iterations.push_back(iterations[j]);
+          } else {
+            spdlog::info("transfer: {:.1f} Hz: GMRES on the {:.1f} Hz factorization did not reach {:.0e} in {} "
+                         "iterations; factorizing at {:.1f} Hz", band.omegas[slots[j]] / (2 * M_PI),
+                         factor_omega / (2 * M_PI), P.band_tolerance, P.band_max_iterations,
+                         band.omegas[slots[j]] / (2 * M_PI));
+          }
+        }
+        if (!converged.empty()) map_and_report(converged, solution, converged_iterations, wall_seconds() - t0);
+      }
     }
-    std::vector<NeumannData> group;
-    for (const size_t i : slots) group.push_back(data[i]);
-    solve_group(factorization, omega, plan.frequencies[plan.factor], f == plan.factor, group, P);
-    const HelmholtzStats& st = solver.stats();
-    spdlog::debug("transfer: {:.1f} Hz solved in {:.1f} s ({}): set-up {:.1f} s, assembly {:.1f} s, factorization "
-                  "{:.1f} s, solve {:.1f} s",
-                  omega / (2 * M_PI), wall_seconds() - t_group + unshared,
-                  st.iterations > 0 ? std::to_string(st.iterations) + " GMRES iterations" : std::string("direct"),
-                  st.setup_seconds, st.assemble_seconds, st.factor_seconds, st.solve_seconds);
-    for (size_t j = 0; j < slots.size(); ++j) {
-      transfer_detail::map_solution(solver, int(j), omega, vtu_path_of(band, slots[j]), setting, &results[slots[j]]);
-      results[slots[j]].factored_at_hz = factorization.omega / (2 * M_PI);
-    }
-    // The group's modes share its wall time (and the band's set-up, when they are the first).
-    const double seconds = (wall_seconds() - t_group + unshared) / double(slots.size());
-    unshared = 0;
-    for (const size_t i : slots) {
-      results[i].seconds = results[i].map.solve_seconds = seconds;
-      if (on_done) on_done(i, results[i]);
-    }
+    // What is left (GMRES did not converge, or the preset has no iterations): factorized, ascending.
+    for (const size_t f : plan.order)
+      if (f != plan.factor && !slots_at(plan.frequencies[f]).empty()) solve_directly(plan.frequencies[f]);
   }
   return results;
 }

@@ -35,4 +35,11 @@ struct MapSetting {
 void map_solution(const HelmholtzPmlSolver& solver, int index, double omega, const std::string& vtu_path,
                   const MapSetting& setting, ModeTransfer* out);
 
+// The size a screen's surface is remeshed to for the air mesh of data up to angular frequency
+// omega_top whose shortest structural wavelength is structural_wavelength (m; 0: unknown), or 0
+// where the object's own triangles are kept (closed objects; screens whose target is not at
+// least twice as coarse as their modal mesh; --keep-object-triangles).
+double screen_surface_size(const Radiator& radiator, double omega_top, double structural_wavelength,
+                           const TransferOptions& options);
+
 }  // namespace shellsound::acoustics::transfer_detail

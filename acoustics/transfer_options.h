@@ -48,6 +48,11 @@ struct TransferPreset {
   // residual, or factorized themselves when band_max_iterations are not enough. 0: one mesh per
   // frequency (the modes of a degenerate multiplet always share theirs).
   double band_width = 0.05;
+  // Consecutive bands whose highest frequencies lie within this ratio of the first's share one
+  // air mesh (sized for the highest) and its analysis; each keeps its own factorization. The
+  // can's meshes from 1.48 kHz up stand on its 20k modal triangles, so a mesh made for a band
+  // 1.3 times higher has few more unknowns, and a mesh costs 35-60 s there. 1: a mesh per band.
+  double mesh_band_ratio = 1.3;
   int band_max_iterations = 40;
   double band_tolerance = 1e-10;
   PmlProfile pml_profile = PmlProfile::bermudez;

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -20,6 +21,7 @@
 #include "acoustics/source_hash.h"
 #include "acoustics/surface_field.h"
 #include "acoustics/transfer.h"
+#include "acoustics/transfer_internal.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/h5.h"
@@ -40,8 +42,9 @@ namespace {
 // (one mesh, one factorization, GMRES near it); 6: a forced M's map starts where the degrees ≥ M
 // are below the fit tolerance; 7: the shells path's expansion drops the degrees finer than its
 // cube sphere resolves; 8: the air's K − k²M assembled once per mesh (the maps move by round-off,
-// 1e-12, but a resumed run must not mix the two).
-constexpr int kTransferAlgorithmRevision = 8;
+// 1e-12, but a resumed run must not mix the two); 9: METIS's pivot order, lockstep GMRES, and
+// bands that share one air mesh (mesh_band_ratio).
+constexpr int kTransferAlgorithmRevision = 9;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
@@ -53,7 +56,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.points_per_wavelength << '|'
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
-    << p.fit_tolerance << '|' << p.band_width << '|' << p.band_max_iterations << '|' << p.band_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
+    << p.fit_tolerance << '|' << p.band_width << '|' << p.mesh_band_ratio << '|' << p.band_max_iterations << '|' << p.band_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
     << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
@@ -143,6 +146,26 @@ std::vector<std::vector<size_t>> frequency_bands(const ModalModel& model, const 
   return bands;
 }
 
+// Consecutive bands whose highest frequencies are within mesh_band_ratio of the first one's
+// share an air mesh (transfer_band's factorization bands), where each of them on its own would
+// keep the object's triangles (own_triangles(b)): a remeshed screen's surface follows its band's
+// structural wavelength, and a coarse band on a finer band's surface costs more than its own
+// mesh. Band indices. Made from the whole modal model, never from the modes chosen, so that
+// --modes and MPI ranks mesh as a full run does.
+std::vector<std::vector<size_t>> mesh_bands(const ModalModel& model, const std::vector<std::vector<int>>& groups,
+                                            const std::vector<std::vector<size_t>>& bands, double ratio,
+                                            const std::function<bool(size_t)>& own_triangles) {
+  auto top_hz = [&](size_t b) { return model.frequency_hz(groups[bands[b].back()].back()); };
+  std::vector<std::vector<size_t>> meshes;
+  for (size_t b = 0; b < bands.size(); ++b) {
+    const bool joins = !meshes.empty() && top_hz(b) <= ratio * top_hz(meshes.back().front()) && own_triangles(b) &&
+                       own_triangles(meshes.back().front());
+    if (!joins) meshes.emplace_back();
+    meshes.back().push_back(b);
+  }
+  return meshes;
+}
+
 }  // namespace
 
 void run_transfer(const std::string& modes_path, const std::string& out_path, const TransferOptions& options,
@@ -187,9 +210,26 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   if (rank == 0) open_sidecar(sidecar, sha);
   mpi_barrier();
 
-  // Bands, not modes, are spread over the ranks.
+  // Meshes (each for one or more bands), not modes, are spread over the ranks.
   const std::vector<std::vector<int>> groups = frequency_groups(model);
   const std::vector<std::vector<size_t>> bands = frequency_bands(model, groups, options.preset.band_width);
+  // Each mode's structural wavelength on the surface (screens are remeshed by it).
+  std::vector<double> structural_wavelength(size_t(r), 0.0);
+  if (radiator.open_screen)
+    for (int i = 0; i < r; ++i)
+      structural_wavelength[size_t(i)] = modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]);
+  auto band_structural_wavelength = [&](const std::vector<size_t>& band_groups) {
+    double shortest = HUGE_VAL;
+    for (size_t g : band_groups)
+      for (int i : groups[g]) shortest = std::min(shortest, structural_wavelength[size_t(i)]);
+    return shortest;
+  };
+  const std::vector<std::vector<size_t>> meshes =
+      mesh_bands(model, groups, bands, std::max(1.0, options.preset.mesh_band_ratio), [&](size_t b) {
+        const double omega_top = std::sqrt(model.eigenvalues[groups[bands[b].back()].front()]);
+        return transfer_detail::screen_surface_size(radiator, omega_top, band_structural_wavelength(bands[b]),
+                                                    options) == 0;
+      });
   for (int i : options.only_modes)
     if (i < 0 || i >= r)
       throw InputError("--modes " + std::to_string(i) + ": " + modes_path + " has modes 0.." + std::to_string(r - 1),
@@ -201,21 +241,30 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
       if (std::find(options.only_modes.begin(), options.only_modes.end(), i) != options.only_modes.end()) return true;
     return false;
   };
+  // The groups of mesh m, with the factorization band of each.
+  auto mesh_groups = [&](size_t m) {
+    std::vector<std::pair<size_t, int>> out;
+    for (size_t j = 0; j < meshes[m].size(); ++j)
+      for (size_t g : bands[meshes[m][j]]) out.emplace_back(g, int(j));
+    return out;
+  };
   int mine = 0;
-  for (size_t b = size_t(rank); b < bands.size(); b += size_t(size))
-    for (size_t g : bands[b])
+  for (size_t m = size_t(rank); m < meshes.size(); m += size_t(size))
+    for (const auto& [g, fb] : mesh_groups(m))
       if (group_chosen(g)) mine += int(groups[g].size());
-  spdlog::info("transfer: {} modes in {} frequency groups and {} bands (width {:g}), rank {} of {} solves bands {}, {}, "
-               "... ({} modes)",
-               r, groups.size(), bands.size(), options.preset.band_width, rank, size, rank, rank + size, mine);
+  spdlog::info("transfer: {} modes in {} frequency groups, {} bands (width {:g}) on {} air meshes (ratio {:g}), "
+               "rank {} of {} solves meshes {}, {}, ... ({} modes)",
+               r, groups.size(), bands.size(), options.preset.band_width, meshes.size(), options.preset.mesh_band_ratio,
+               rank, size, rank, rank + size, mine);
   Progress progress("transfer", mine, 0.0);
   const double rho = options.medium.air_density;
-  for (size_t b = size_t(rank); b < bands.size(); b += size_t(size)) {
-    // The band's every mode sizes its mesh; the chosen ones not in the sidecar are solved.
+  for (size_t m = size_t(rank); m < meshes.size(); m += size_t(size)) {
+    // The mesh's every mode sizes it; the chosen ones not in the sidecar are solved.
+    const std::vector<std::pair<size_t, int>> members = mesh_groups(m);
     std::vector<int> modes;
     std::vector<char> solve;
     int reused = 0;
-    for (size_t g : bands[b])
+    for (const auto& [g, fb] : members)
       for (int i : groups[g]) {
         modes.push_back(i);
         FfatModeMap cached;
@@ -239,8 +288,9 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
     band.solve = solve;
     band.structural_wavelength = HUGE_VAL;  // the band's shortest
     std::vector<std::shared_ptr<const RowMatrixX3d>> shapes;
-    for (size_t g : bands[b])
+    for (const auto& [g, fb] : members)
       for (int i : groups[g]) {
+        band.factor_band.push_back(fb);
         shapes.push_back(std::make_shared<const RowMatrixX3d>(shape_on_surface(i)));
         const RowMatrixX3d* shape = shapes.back().get();
         band.omegas.push_back(std::sqrt(model.eigenvalues[groups[g].front()]));  // the group's frequency
@@ -264,8 +314,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
           std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
           band.vtu_paths.back() = (fs::path(options.vtu_dir) / name).string();
         }
-        band.structural_wavelength =
-            std::min(band.structural_wavelength, modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]));
+        band.structural_wavelength = std::min(band.structural_wavelength, structural_wavelength[size_t(i)]);
       }
     // Each mode is written to the sidecar as soon as its map is done.
     auto finished = [&](size_t slot, const ModeTransfer& solved) {

@@ -17,7 +17,7 @@ struct TransferArgs {
   std::string pml_profile = "bermudez", open_shell = "screen";
   std::vector<int> vtu_modes, only_modes;
   int terms = 0, stop_after = 0, band_iterations = -1;
-  double surrogate_thickness = 0, band_width = -1, band_tolerance = -1;
+  double surrogate_thickness = 0, band_width = -1, band_tolerance = -1, mesh_band_ratio = -1;
 };
 
 }  // namespace
@@ -43,8 +43,11 @@ void add_transfer_command(CLI::App& app) {
                   "solve only these modes (and the degenerate partners sharing their solve), keeping them in "
                   "OUT.partial/; OUT is written once every mode is there");
   cmd->add_option("--band-width", t.band_width,
-                  "modes within (1 + W) of a band's lowest frequency share one mesh and one factorization (default: "
-                  "the preset's, 0.05; 0: one per frequency)");
+                  "modes within (1 + W) of a band's lowest frequency share one factorization (default: the "
+                  "preset's, 0.05; 0: one per frequency)");
+  cmd->add_option("--mesh-band-ratio", t.mesh_band_ratio,
+                  "bands whose highest frequencies are within this ratio of the first's share one air mesh (default: "
+                  "the preset's, 1.3; 1: one mesh per band)");
   cmd->add_option("--band-iterations", t.band_iterations,
                   "GMRES iterations a band's other frequencies may take on its factorization before they are "
                   "factorized themselves (default: the preset's, 40; 0: factorize every frequency on the band's mesh)");
@@ -81,6 +84,12 @@ void add_transfer_command(CLI::App& app) {
       if (!(t.band_width >= 0) || !std::isfinite(t.band_width))
         throw InputError("--band-width must be >= 0 (a relative frequency width)", "give e.g. 0.05, or 0 for no bands");
       o.preset.band_width = t.band_width;
+    }
+    if (t.mesh_band_ratio != -1) {
+      if (!(t.mesh_band_ratio >= 1) || !std::isfinite(t.mesh_band_ratio))
+        throw InputError("--mesh-band-ratio must be >= 1 (a ratio of frequencies)",
+                         "give e.g. 1.3, or 1 for one mesh per band");
+      o.preset.mesh_band_ratio = t.mesh_band_ratio;
     }
     if (t.band_iterations != -1) {
       if (t.band_iterations < 0)

@@ -8,7 +8,7 @@ packages=(
   libopenblas0-pthread libopenblas-pthread-dev   # the reference BLAS makes sparse factorizations 3-4x slower
   libgmsh-dev
   libhdf5-openmpi-dev                            # the HDF5 that deal.II links (never the serial one too)
-  libdeal.ii-dev libmumps-dev
+  libdeal.ii-dev libmumps-dev libmetis-dev
   libfftw3-dev libsndfile1-dev libbullet-dev libpng-dev libcairo2-dev   # cairo: the studies' plots
   chromium                                       # the report page's test plays every WAV headless
   libcli11-dev nlohmann-json3-dev libspdlog-dev libssl-dev   # libssl: SHA-256 of modal models

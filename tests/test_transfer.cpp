@@ -79,7 +79,10 @@ class KnownOutgoingField : public HelmholtzPmlSolver {
   double estimate_factor_bytes() override { return 0; }
   void factorize(double, double) override {}
   void solve(const std::vector<NeumannData>&) override {}
-  bool solve_near(double, const std::vector<NeumannData>&, double, int) override { return true; }
+  std::vector<int> solve_near(const std::vector<double>& ks, const std::vector<NeumannData>&, double, int) override {
+    return std::vector<int>(ks.size(), 1);
+  }
+  double solve_near_bytes_per_datum(int) const override { return 0; }
   double radiated_power(int, double, double) const override { return 0; }
   void write_vtu(int, const std::string&) const override {}
   const HelmholtzStats& stats() const override { return stats_; }
@@ -420,8 +423,15 @@ TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiR
   }
   // A run stopped after the first frequency group (as if killed) leaves no output, only the
   // sidecar; the rerun reuses those 5 modes and writes the same datasets as the uninterrupted run.
+  // (Runs stop between air meshes: here each band gets its own, as on two ranks below.)
   const std::string out2 = (dir_ / "again.ffat.h5").string();
   TransferOptions o = draft();
+  o.preset.mesh_band_ratio = 1;
+  const FfatMaps maps_by_band = [&] {
+    const std::string by_band = (dir_ / "by_band.ffat.h5").string();
+    run_transfer(modes_, by_band, o);
+    return read_ffat_file(by_band);
+  }();
   o.stop_after = 1;
   run_transfer(modes_, out2, o);
   EXPECT_FALSE(fs::exists(out2));
@@ -433,31 +443,33 @@ TEST_F(TransferFiles, WritesMapsThatReadBackResumeFromTheSidecarAndSplitOverMpiR
   EXPECT_EQ(report.solved, model_.num_modes() - 5);
   const FfatMaps b = read_ffat_file(out2);
   ASSERT_EQ(maps.modes.size(), b.modes.size());
-  expect_same_datasets(maps, b, 0);  // the same computation, resumed
+  expect_same_datasets(maps_by_band, b, 0);  // the same computation, resumed
 
   // Scale-out (here, to share the serial run): `mpirun -np 2 shellsound transfer` gives rank 1
-  // the second frequency group and writes the serial run's datasets (1e-12 relative).
+  // the second band's mesh and writes the serial run's datasets (1e-12 relative).
   const std::string parallel = (dir_ / "mpi.ffat.h5").string(), log = (dir_ / "mpi.log").string();
   const std::string command = without_mpi_environment() +
                               "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np 2 --oversubscribe " +
                               std::string(SHELLSOUND_BINARY) + " transfer " + modes_ + " -o " + parallel +
-                              " --preset draft > " + log + " 2>&1";
+                              " --preset draft --mesh-band-ratio 1 > " + log + " 2>&1";
   const int status = std::system(command.c_str());
   std::stringstream text;
   text << std::ifstream(log).rdbuf();
   ASSERT_EQ(WEXITSTATUS(status), 0) << text.str();
   // Rank 0 solves the quintuplet (modes 0-4), so the line of mode 5 is rank 1's.
-  EXPECT_NE(text.str().find("rank 0 of 2 solves bands 0, 2, ... (5 modes)"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("rank 1 of 2 solves bands 1, 3, ... (1 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank 0 of 2 solves meshes 0, 2, ... (5 modes)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank 1 of 2 solves meshes 1, 3, ... (1 modes)"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("mode 5 ("), std::string::npos) << text.str();
   const FfatMaps c = read_ffat_file(parallel);
   ASSERT_EQ(maps.modes.size(), c.modes.size());
   EXPECT_EQ(c.provenance.at("mpi_ranks"), "2");
-  expect_same_datasets(maps, c, 1e-12);
+  expect_same_datasets(maps_by_band, c, 1e-12);
 }
 
 // --modes: only the chosen mode's group is solved and the output waits for the rest; a rerun
 // without it reuses that mode. An index outside the model is refused before anything is solved.
+// The two bands share one air mesh (1.71 and 2.04 kHz, within the default ratio 1.3), sized for
+// both whichever is chosen: the finished file holds the datasets of one run of every mode.
 TEST_F(TransferFiles, ChosenModesAreSolvedAloneAndTheOutputWaitsForTheRest) {
   const std::string out = (dir_ / "chosen.ffat.h5").string();
   TransferOptions o = draft();
@@ -477,7 +489,11 @@ TEST_F(TransferFiles, ChosenModesAreSolvedAloneAndTheOutputWaitsForTheRest) {
   EXPECT_EQ(report.reused, 1);
   EXPECT_EQ(report.solved, model_.num_modes() - 1);
   EXPECT_TRUE(report.complete);
-  EXPECT_EQ(int(read_ffat_file(out).modes.size()), model_.num_modes());
+  const FfatMaps pieced = read_ffat_file(out);
+  EXPECT_EQ(int(pieced.modes.size()), model_.num_modes());
+  const std::string whole = (dir_ / "whole.ffat.h5").string();
+  run_transfer(modes_, whole, draft());
+  expect_same_datasets(read_ffat_file(whole), pieced, 1e-12);
 }
 
 TEST_F(TransferFiles, SidecarOfAnotherModelIsRefused) {
