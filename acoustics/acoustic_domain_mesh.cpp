@@ -59,7 +59,7 @@ void require(bool ok, const std::string& problem, const std::string& fix) {
   if (!ok) throw InputError(problem, fix);
 }
 
-Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
+Plan validate(const TriMesh& object, const AcousticDomainSpec& spec, double surface_edge = 0) {
   const std::string who = "acoustic domain mesh: ";
   auto positive = [&](double x, const std::string& name, const std::string& fix) {
     require(std::isfinite(x) && x > 0, who + name + " must be positive (got " + short_number(x) + ")", fix);
@@ -160,6 +160,7 @@ Plan validate(const TriMesh& object, const AcousticDomainSpec& spec) {
   plan.h_pml = spec.pml_layers > 0 ? std::min(plan.h_far, thickness / spec.pml_layers) : plan.h_far;
   // Near the object: the requested fraction of h_far, but never coarser than the object's own
   // triangles (they are kept, and tetrahedra much larger than the faces they stand on are slivers).
+  if (surface_edge > 0) plan.mean_edge = surface_edge;
   plan.h_min = spec.min_size > 0 ? spec.min_size : plan.mean_edge / 2;
   plan.h_near = std::max(std::min(spec.surface_size_factor * plan.h_far, plan.mean_edge), plan.h_min);
   plan.h_near = std::min(plan.h_near, plan.h_far);
@@ -331,8 +332,8 @@ void split_screen(const TriMesh& object, TetDomainMesh& out) {
 
 }  // namespace
 
-long long estimate_tet_count(const TriMesh& object, const AcousticDomainSpec& spec) {
-  const Plan plan = validate(object, spec);
+long long estimate_tet_count(const TriMesh& object, const AcousticDomainSpec& spec, double surface_edge) {
+  const Plan plan = validate(object, spec, surface_edge);
   return (long long)std::llround(kTetsPerCubicEdge * cubic_size_integral(plan, spec));
 }
 

@@ -68,6 +68,8 @@ long long estimate_p2_unknowns(const TetDomainMesh& mesh);
 // size field; within about ±30 % of what make_acoustic_domain makes), so that a caller can refuse a
 // job before meshing. Validates the spec like make_acoustic_domain. For Delaunay meshes the P2
 // unknown count is about 1.4 times the tetrahedron count.
-long long estimate_tet_count(const TriMesh& object, const AcousticDomainSpec& spec);
+// surface_edge > 0 stands for the object's mean edge: the count for the object remeshed at that
+// size (a screen's acoustic surface) without remeshing it.
+long long estimate_tet_count(const TriMesh& object, const AcousticDomainSpec& spec, double surface_edge = 0);
 
 }  // namespace shellsound::acoustics

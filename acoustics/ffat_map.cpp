@@ -113,6 +113,56 @@ std::complex<double> interpolate(const Eigen::MatrixXcd& f, const Stencil& s) {
          s.t * ((1.0 - s.u) * f(s.i1, s.l0) + s.u * f(s.i1, s.l1));
 }
 
+// x rounded to the nearest float, as a compact map stores it. Through a volatile: GCC 12 at -O3
+// folds double(float(x)) to x when x is a part of a std::complex (measured on this code).
+double rounded_to_float(double x) {
+  volatile float f = float(x);
+  return double(f);
+}
+
+// Catmull-Rom weights of the nodes −1, 0, 1, 2 at fraction t in [0, 1].
+void catmull_rom(double t, double w[4]) {
+  const double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+}
+
+// The 4 × 4 nodes of a bicubic read: rows beyond a pole are the rows on its other side, half a
+// turn round in φ (Ψ(−θ, φ) = Ψ(θ, φ + π)); with an odd nφ they are clamped instead.
+struct CubicStencil {
+  Eigen::Index row[4], col[4][4];
+  double wt[4], wp[4];
+};
+
+CubicStencil cubic_stencil(const FfatModeMap& m, double theta, double phi) {
+  const Eigen::Index nt = Eigen::Index(m.theta.size()), np = Eigen::Index(m.phi.size());
+  const Stencil s = stencil(m, theta, phi);
+  CubicStencil c;
+  catmull_rom(s.t, c.wt);
+  catmull_rom(s.u, c.wp);
+  const bool reflect = np % 2 == 0;
+  for (int a = 0; a < 4; ++a) {
+    Eigen::Index r = s.i0 - 1 + a, shift = 0;
+    if (r < 0) r = reflect ? -r : 0, shift = reflect ? np / 2 : 0;
+    if (r > nt - 1) r = reflect ? 2 * (nt - 1) - r : nt - 1, shift = reflect ? np / 2 : 0;
+    c.row[a] = r;
+    for (int b = 0; b < 4; ++b) c.col[a][b] = ((s.l0 - 1 + b + shift) % np + np) % np;
+  }
+  return c;
+}
+
+std::complex<double> interpolate(const Eigen::MatrixXcd& f, const CubicStencil& c) {
+  std::complex<double> sum = 0.0;
+  for (int a = 0; a < 4; ++a) {
+    std::complex<double> row = 0.0;
+    for (int b = 0; b < 4; ++b) row += c.wp[b] * f(c.row[a], c.col[a][b]);
+    sum += c.wt[a] * row;
+  }
+  return sum;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -146,18 +196,87 @@ std::vector<Eigen::Vector3d> ffat_grid_directions(int ntheta, int nphi) {
 
 std::complex<double> FfatModeMap::psi_at(int j, double theta_, double phi_) const {
   if (j < 1 || j > terms()) throw std::out_of_range("FfatModeMap::psi_at: term j = " + std::to_string(j) + " of " + std::to_string(terms()));
+  if (interpolation == FfatInterpolation::cubic)
+    return interpolate(psi[size_t(j) - 1], cubic_stencil(*this, theta_, phi_));
   return interpolate(psi[size_t(j) - 1], stencil(*this, theta_, phi_));
 }
 
 std::complex<double> FfatModeMap::pressure(const Eigen::Vector3d& x) const {
   const double R = x.norm();
   const auto [th, ph] = direction_angles(x);
-  const Stencil s = stencil(*this, th, ph);
   const double kr = wavenumber * R, inv_kr = 1.0 / kr;
   // Σ_j Ψ_j (kR)^{1-j} by Horner's rule in 1/(kR), then times h_0(kR) = -i e^{ikR}/(kR) (§2.1).
   std::complex<double> sum = 0.0;
-  for (int j = terms(); j >= 1; --j) sum = sum * inv_kr + interpolate(psi[size_t(j) - 1], s);
+  if (interpolation == FfatInterpolation::cubic) {
+    const CubicStencil c = cubic_stencil(*this, th, ph);
+    for (int j = terms(); j >= 1; --j) sum = sum * inv_kr + interpolate(psi[size_t(j) - 1], c);
+  } else {
+    const Stencil s = stencil(*this, th, ph);
+    for (int j = terms(); j >= 1; --j) sum = sum * inv_kr + interpolate(psi[size_t(j) - 1], s);
+  }
   return std::complex<double>(0.0, -1.0) * std::exp(std::complex<double>(0.0, kr)) * inv_kr * sum;
+}
+
+double make_compact(FfatModeMap* map, const std::vector<Eigen::Vector3d>& directions,
+                    const std::vector<std::complex<double>>& exact_psi1, double tolerance) {
+  const FfatModeMap& fine = *map;
+  if (fine.interpolation != FfatInterpolation::bilinear)
+    throw std::invalid_argument("make_compact: the map is compact already");
+  if (directions.size() != exact_psi1.size()) throw std::invalid_argument("make_compact: directions and values differ");
+  const Eigen::Index nt = Eigen::Index(fine.theta.size()), np = Eigen::Index(fine.phi.size());
+  const int M = fine.terms();
+  // The pressure at the innermost radius r0 without h_0(kr0): Σ_j Ψ_j (k r0)^{1-j}.
+  const double inv_kr0 = 1.0 / (fine.wavenumber * fine.radii.front());
+  auto near_sum = [&](auto&& psi_j) {
+    std::complex<double> sum = 0.0;
+    for (int j = M; j >= 1; --j) sum = sum * inv_kr0 + psi_j(j);
+    return sum;
+  };
+  double far_scale = 0, near_scale = 0;
+  for (Eigen::Index i = 0; i < nt; ++i)
+    for (Eigen::Index l = 0; l < np; ++l) {
+      far_scale = std::max(far_scale, std::abs(fine.psi[0](i, l)));
+      near_scale = std::max(near_scale, std::abs(near_sum([&](int j) { return fine.psi[size_t(j) - 1](i, l); })));
+    }
+  for (const auto& v : exact_psi1) far_scale = std::max(far_scale, std::abs(v));
+  if (!(far_scale > 0)) far_scale = 1;
+  if (!(near_scale > 0)) near_scale = 1;
+  for (const Eigen::Index s : {4, 2, 1}) {
+    const Eigen::Index ct = (nt - 1) / s + 1, cp = np / s;
+    if (s > 1 && ((nt - 1) % s != 0 || np % s != 0 || cp % 2 != 0 || ct < 3 || cp < 4)) continue;
+    FfatModeMap compact = fine;
+    compact.interpolation = FfatInterpolation::cubic;
+    compact.theta = ffat_theta_grid(int(ct));
+    compact.phi = ffat_phi_grid(int(cp));
+    for (int j = 0; j < M; ++j) {
+      Eigen::MatrixXcd sub(ct, cp);
+      for (Eigen::Index i = 0; i < ct; ++i)
+        for (Eigen::Index l = 0; l < cp; ++l) {
+          const std::complex<double> v = fine.psi[size_t(j)](i * s, l * s);
+          sub(i, l) = {rounded_to_float(v.real()), rounded_to_float(v.imag())};  // as stored
+        }
+      compact.psi[size_t(j)] = std::move(sub);
+    }
+    double error = 0;
+    for (Eigen::Index i = 0; i < nt; ++i)
+      for (Eigen::Index l = 0; l < np; ++l) {
+        if (s > 1 && i % s == 0 && l % s == 0) continue;  // a node of the subgrid (its rounding: below)
+        const double th = fine.theta[size_t(i)], ph = fine.phi[size_t(l)];
+        error = std::max(error, std::abs(compact.psi_at(1, th, ph) - fine.psi[0](i, l)) / far_scale);
+        const std::complex<double> got = near_sum([&](int j) { return compact.psi_at(j, th, ph); });
+        const std::complex<double> want = near_sum([&](int j) { return fine.psi[size_t(j) - 1](i, l); });
+        error = std::max(error, std::abs(got - want) / near_scale);
+      }
+    for (size_t d = 0; d < directions.size(); ++d) {
+      const auto [th, ph] = direction_angles(directions[d]);
+      error = std::max(error, std::abs(compact.psi_at(1, th, ph) - exact_psi1[d]) / far_scale);
+    }
+    if (s == 1 || error <= tolerance) {
+      *map = std::move(compact);
+      return error;
+    }
+  }
+  return 0;  // not reached: s = 1 always returns
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -186,8 +305,14 @@ void write_ffat_mode(h5::File& f, int index, const FfatModeMap& m) {
   f.create_group(g);
   f.write(g + "/theta", m.theta);
   f.write(g + "/phi", m.phi);
-  f.write3(g + "/psi_re", re, M, nt, np);
-  f.write3(g + "/psi_im", im, M, nt, np);
+  if (m.interpolation == FfatInterpolation::cubic) {
+    f.write3_compact(g + "/psi_re", re, M, nt, np);
+    f.write3_compact(g + "/psi_im", im, M, nt, np);
+    f.set_attr(g, "interpolation", std::string("cubic"));
+  } else {
+    f.write3(g + "/psi_re", re, M, nt, np);
+    f.write3(g + "/psi_im", im, M, nt, np);
+  }
   f.write(g + "/radii", m.radii);
   f.set_attr(g, "terms", (long long)M);
   f.set_attr(g, "fit_residual", m.fit_residual);
@@ -302,6 +427,12 @@ FfatModeMap read_ffat_mode(const h5::File& f, int index) {
   m.wavenumber = in.attr_double(g, "wavenumber");
   m.frequency_hz = f.has_attr(g, "frequency_hz") ? in.attr_double(g, "frequency_hz")
                                                   : std::numeric_limits<double>::quiet_NaN();
+  if (f.has_attr(g, "interpolation")) {
+    const std::string how = in.attr_string(g, "interpolation");
+    if (how == "cubic") m.interpolation = FfatInterpolation::cubic;
+    else if (how != "bilinear")
+      in.error(FfatReader::attr_field(g, "interpolation"), "is '" + how + "', expected 'bilinear' or 'cubic'");
+  }
   const std::string problem = mode_map_problem(m);
   if (!problem.empty()) in.error(g, problem);
   return m;

@@ -14,6 +14,12 @@
 
 namespace shellsound::acoustics {
 
+// How Ψ_j between the grid's nodes is read: bilinearly, or by bicubic (Catmull-Rom) convolution
+// over 4 × 4 nodes, periodic in φ and continued across the poles (Ψ(−θ, φ) = Ψ(θ, φ + π), which
+// needs an even nφ): its error falls like h³ against h², so a compact map holds the same
+// accuracy on a grid a quarter the size (docs/theory.md §2.5).
+enum class FfatInterpolation { bilinear, cubic };
+
 struct FfatModeMap {
   double frequency_hz = 0.0;
   double wavenumber = 0.0;              // k = 2π f / c (1/m)
@@ -25,14 +31,26 @@ struct FfatModeMap {
   double fit_condition = 0.0;           // FfatFit::condition
   double solve_seconds = 0.0;
   long long unknowns = 0;               // size of the acoustic solve
+  // Bilinear maps are stored in double precision as computed; cubic ones are the compact maps
+  // of `shellsound transfer`, stored as 32-bit floats (their values in memory rounded so too).
+  FfatInterpolation interpolation = FfatInterpolation::bilinear;
 
   int terms() const { return int(psi.size()); }
-  // p at x - center (O(1)): the direction's Ψ_j by bilinear interpolation in (θ, φ), periodic in
-  // φ, then p = h_0(kR) Σ_j Ψ_j (kR)^{1-j} (docs/theory.md §2.1). Valid outside the bounding sphere.
+  // p at x - center (O(1)): the direction's Ψ_j by interpolation in (θ, φ), periodic in φ, then
+  // p = h_0(kR) Σ_j Ψ_j (kR)^{1-j} (docs/theory.md §2.1). Valid outside the bounding sphere.
   std::complex<double> pressure(const Eigen::Vector3d& x_minus_center) const;
-  // Ψ_j(θ, φ), j = 1..M (1-based, as in the formulas), bilinear; θ clamped to [0, π], φ wrapped.
+  // Ψ_j(θ, φ), j = 1..M (1-based, as in the formulas); θ clamped to [0, π], φ wrapped.
   std::complex<double> psi_at(int j, double theta, double phi) const;
 };
+
+// The compact form of a map (bilinear, as computed): the coarsest subgrid of every s-th node
+// (s = 4, then 2) on which bicubic interpolation, with Ψ rounded to 32-bit floats, holds Ψ_1 and
+// the pressure at the map's innermost radius within `tolerance` of their maxima, checked at every
+// node the subgrid drops and at the given directions with their exact Ψ_1 (`exact_psi1`, e.g. a
+// direct fit there). When no subgrid holds, the full grid in cubic form (never less accurate
+// than the bilinear map). Returns the largest error found on the grid it keeps.
+double make_compact(FfatModeMap* map, const std::vector<Eigen::Vector3d>& directions,
+                    const std::vector<std::complex<double>>& exact_psi1, double tolerance);
 
 std::vector<double> ffat_theta_grid(int ntheta);  // iπ/(nθ-1), nθ >= 2
 std::vector<double> ffat_phi_grid(int nphi);      // 2πl/nφ, nφ >= 1

@@ -32,6 +32,7 @@ struct ModeTransfer {
   double surface_power = 0;   // ½ Re ∮ p v̄_n dS on the body, for comparison
   HelmholtzStats stats;
   double angular_error = 0;   // held-out |Ψ1| interpolation error of the chosen grid
+  double compact_error = 0;   // the compact map's largest error against that grid (make_compact)
   double extra_term = 0;      // contribution of the M-th term at the sample radii (relative)
   int angular_degree = 0;     // the Neumann data's estimated spherical-harmonic degree
   double expansion_tail = 0;  // multipole sampling: OutgoingExpansion::tail_fraction

@@ -165,39 +165,23 @@ AirSolver solver_on_shells(const Radiator& radiator, const TransferOptions& opti
 // Generic path: tetrahedra (gmsh) about the object's surface, or about a remeshed copy of a
 // screen's. The tetrahedra's size on the expansion's sphere depends on gmsh's grading from the
 // object (not bounded here), so the generic path keeps every degree its expansion grows to.
-AirSolver solver_on_tetrahedra(const Radiator& radiator, const TransferBand& band, const TransferOptions& options,
-                               const PmlSpec& pml, double lambda, int simplex_degree, double h_simplex) {
-  const TransferPreset& P = options.preset;
-  const double a = radiator.bounding_radius;
-  AcousticDomainSpec spec;
-  spec.center = radiator.center;
-  spec.pml_inner_radius = pml.inner_radius;
-  spec.outer_radius = pml.outer_radius;
-  spec.wavelength = lambda;
-  spec.points_per_wavelength = P.points_per_wavelength;
-  spec.element_order = simplex_degree;
-  // Tetrahedra cannot grade across the PML as the hex layers do: a few uniform layers (the
-  // hex path's count, uniform, made about 1M unknowns on a 0.1 m sphere).
-  spec.pml_layers = P.generic_pml_layers;
-  // Near the object fields vary on the object's scale: refine there (graded away from it).
-  spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * a / h_simplex);
-  spec.open_screen = radiator.open_screen;
+AirSolver solver_on_tetrahedra(const Radiator& radiator, const transfer_detail::AirPlan& plan,
+                               const TransferOptions& options) {
+  const AcousticDomainSpec spec = transfer_detail::tetrahedra_spec(radiator, plan, options);
   TriMesh acoustic_surface;
   const TriMesh* surface = &radiator.surface;
-  const double h_surface =
-      transfer_detail::screen_surface_size(radiator, 2 * M_PI * options.medium.sound_speed / lambda,
-                                           band.structural_wavelength, options);
-  if (h_surface > 0) {
-    acoustic_surface = remesh_surface(radiator.surface, h_surface, P.free_edge_ratio);
+  if (plan.screen_size > 0) {
+    acoustic_surface = remesh_surface(radiator.surface, plan.screen_size, options.preset.free_edge_ratio);
     surface = &acoustic_surface;
-    spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", h_surface * 1e3,
+    spdlog::debug("transfer: screen remeshed at {:.3g} mm: {} -> {} triangles", plan.screen_size * 1e3,
                   radiator.surface.num_triangles(), acoustic_surface.num_triangles());
   }
   const double t_mesh = wall_seconds();
   const TetDomainMesh mesh = make_acoustic_domain(*surface, spec);
   spdlog::debug("transfer: air mesh {:.1f} s", wall_seconds() - t_mesh);
   AirSolver air;
-  air.solver = HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, pml, simplex_degree, options.solver);
+  air.solver =
+      HelmholtzPmlSolver::on_tetrahedra(mesh, radiator.center, plan.pml, plan.simplex_degree, options.solver);
   return air;
 }
 
@@ -292,6 +276,44 @@ double screen_surface_size(const Radiator& radiator, double omega_top, double st
   return h_surface > 2 * mean_edge_length(radiator.surface, build_edge_topology(radiator.surface)) ? h_surface : 0;
 }
 
+AirPlan plan_air(const Radiator& radiator, double omega_min, double omega_max, double structural_wavelength,
+                 const TransferOptions& options) {
+  const TransferPreset& P = options.preset;
+  const double c = options.medium.sound_speed;
+  AirPlan plan;
+  plan.path = choose_mesh_path(radiator, options);
+  plan.k_top = omega_max / c;
+  plan.lambda = 2 * M_PI / plan.k_top;
+  // Simplices of degree ≤ 2 only: P3 tetrahedra with deal.II 9.4's simplex quadrature crashed
+  // here (reference preset), so the generic path keeps P2 and the preset's points per wavelength;
+  // h_simplex is its far-field element size.
+  plan.simplex_degree = std::min(P.fe_degree, 2);
+  plan.h_simplex = plan.simplex_degree * plan.lambda / P.points_per_wavelength;
+  plan.h_wave = P.fe_degree * plan.lambda / P.points_per_wavelength;
+  plan.pml = band_pml(P, plan.path, radiator.bounding_radius, plan.lambda, 2 * M_PI * c / omega_min, plan.h_simplex);
+  if (plan.path == MeshPath::generic)
+    plan.screen_size = screen_surface_size(radiator, omega_max, structural_wavelength, options);
+  return plan;
+}
+
+AcousticDomainSpec tetrahedra_spec(const Radiator& radiator, const AirPlan& plan, const TransferOptions& options) {
+  const TransferPreset& P = options.preset;
+  AcousticDomainSpec spec;
+  spec.center = radiator.center;
+  spec.pml_inner_radius = plan.pml.inner_radius;
+  spec.outer_radius = plan.pml.outer_radius;
+  spec.wavelength = plan.lambda;
+  spec.points_per_wavelength = P.points_per_wavelength;
+  spec.element_order = plan.simplex_degree;
+  // Tetrahedra cannot grade across the PML as the hex layers do: a few uniform layers (the
+  // hex path's count, uniform, made about 1M unknowns on a 0.1 m sphere).
+  spec.pml_layers = P.generic_pml_layers;
+  // Near the object fields vary on the object's scale: refine there (graded away from it).
+  spec.surface_size_factor = std::min(1.0, P.max_layer_ratio * radiator.bounding_radius / plan.h_simplex);
+  spec.open_screen = radiator.open_screen;
+  return spec;
+}
+
 }  // namespace transfer_detail
 
 std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const TransferBand& band,
@@ -307,23 +329,16 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
   // floor in wavelengths is taken at the lowest (its longest).
   const double omega_max = *std::max_element(band.omegas.begin(), band.omegas.end());
   const double omega_min = *std::min_element(band.omegas.begin(), band.omegas.end());
-  const double k_top = omega_max / c, lambda = 2 * M_PI / k_top, lambda_longest = 2 * M_PI * c / omega_min;
-  const double a = radiator.bounding_radius;
   const std::vector<NeumannData>& data = band.data;
 
   // The air mesh and its solver, for every datum of the band.
-  const MeshPath path = choose_mesh_path(radiator, options);
-  const int degree = band_angular_degree(radiator, data, path, k_top, angular_degree);
-  // Simplices of degree ≤ 2 only: P3 tetrahedra with deal.II 9.4's simplex quadrature crashed
-  // here (reference preset), so the generic path keeps P2 and the preset's points per wavelength;
-  // h_simplex is its far-field element size.
-  const int simplex_degree = std::min(P.fe_degree, 2);
-  const double h_simplex = simplex_degree * lambda / P.points_per_wavelength;
-  const PmlSpec pml = band_pml(P, path, a, lambda, lambda_longest, h_simplex);
-  const double h_wave = P.fe_degree * lambda / P.points_per_wavelength;
+  const transfer_detail::AirPlan air_plan =
+      transfer_detail::plan_air(radiator, omega_min, omega_max, band.structural_wavelength, options);
+  const MeshPath path = air_plan.path;
+  const int degree = band_angular_degree(radiator, data, path, air_plan.k_top, angular_degree);
   AirSolver air = path == MeshPath::shells
-                      ? solver_on_shells(radiator, options, pml, degree, k_top, h_wave)
-                      : solver_on_tetrahedra(radiator, band, options, pml, lambda, simplex_degree, h_simplex);
+                      ? solver_on_shells(radiator, options, air_plan.pml, degree, air_plan.k_top, air_plan.h_wave)
+                      : solver_on_tetrahedra(radiator, air_plan, options);
   HelmholtzPmlSolver& solver = *air.solver;
   refuse_if_too_large(solver, omega_max);
   const std::vector<Eigen::Vector3d> held_out = held_out_directions(options.seed);
@@ -344,9 +359,10 @@ std::vector<ModeTransfer> transfer_band(const Radiator& radiator, const Transfer
       band.factor_band.empty() ? 1 : *std::max_element(band.factor_band.begin(), band.factor_band.end()) + 1;
   for (int fb = 0; fb < factor_bands; ++fb) {
     std::vector<double> fb_omegas;
+    bool any_to_solve = false;
     for (size_t i = 0; i < count; ++i)
-      if (factor_band_of(i) == fb) fb_omegas.push_back(band.omegas[i]);
-    if (fb_omegas.empty()) continue;
+      if (factor_band_of(i) == fb) fb_omegas.push_back(band.omegas[i]), any_to_solve = any_to_solve || to_solve(i);
+    if (!any_to_solve) continue;  // its factorization serves its own data only
     const SolveOrder plan = solve_order(fb_omegas, *std::min_element(fb_omegas.begin(), fb_omegas.end()),
                                         *std::max_element(fb_omegas.begin(), fb_omegas.end()));
     const double factor_omega = plan.frequencies[plan.factor];

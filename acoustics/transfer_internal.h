@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "acoustics/acoustic_domain_mesh.h"
 #include "acoustics/transfer.h"
 
 namespace shellsound::acoustics::transfer_detail {
@@ -41,5 +42,35 @@ void map_solution(const HelmholtzPmlSolver& solver, int index, double omega, con
 // least twice as coarse as their modal mesh; --keep-object-triangles).
 double screen_surface_size(const Radiator& radiator, double omega_top, double structural_wavelength,
                            const TransferOptions& options);
+
+// What a band's air mesh is made from, decided before it is made: by transfer_band, and by the
+// cost model (transfer_cost.h) without making it.
+struct AirPlan {
+  MeshPath path = MeshPath::generic;
+  double k_top = 0;           // the band's highest wavenumber: it sizes the mesh
+  double lambda = 0;          // its wavelength
+  int simplex_degree = 2;     // P_p of the tetrahedra (generic path)
+  double h_simplex = 0;       // the tetrahedra's far-field size
+  double h_wave = 0;          // the hex shells' radial size (shells path)
+  PmlSpec pml;
+  double screen_size = 0;     // a screen's remeshed surface size (m); 0: the object's triangles
+};
+AirPlan plan_air(const Radiator& radiator, double omega_min, double omega_max, double structural_wavelength,
+                 const TransferOptions& options);
+// The tetrahedral air domain of the generic path.
+AcousticDomainSpec tetrahedra_spec(const Radiator& radiator, const AirPlan& plan, const TransferOptions& options);
+
+// How run_transfer lays a modal model's modes out: degenerate multiplets (frequency groups),
+// bands of groups (one factorization each) and air meshes of consecutive bands, with each mode's
+// structural wavelength on the surface (screens only; 0 otherwise). Made from the whole model,
+// never from the modes chosen, so that --modes and MPI ranks solve as a full run does.
+struct TransferLayout {
+  std::vector<std::vector<int>> groups;     // mode indices, ascending
+  std::vector<std::vector<size_t>> bands;   // group indices
+  std::vector<std::vector<size_t>> meshes;  // band indices
+  std::vector<double> structural_wavelength;  // per mode (m)
+  double band_structural_wavelength(size_t band) const;  // the band's shortest
+};
+TransferLayout transfer_layout(const ModalModel& model, const Radiator& radiator, const TransferOptions& options);
 
 }  // namespace shellsound::acoustics::transfer_detail

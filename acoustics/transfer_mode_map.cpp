@@ -150,6 +150,7 @@ void fit_on_angular_grids(const HelmholtzPmlSolver& solver, int index, const Out
   int ntheta = std::max(9, 2 * (degree + 2) + 1);
   ModeTransfer& out = *out_ptr;
   FfatModeMap& map = out.map;
+  std::vector<std::complex<double>> exact_psi1(held_out.size());  // Ψ1 fitted directly there
   for (int refinement = 0;; ++refinement) {
     const double t_grid = wall_seconds();
     const int nphi = 2 * (ntheta - 1);
@@ -179,6 +180,7 @@ void fit_on_angular_grids(const HelmholtzPmlSolver& solver, int index, const Out
     double err = 0, scale = 0;
     for (size_t d = 0; d < held_out.size(); ++d) {
       const auto [theta_d, phi_d] = direction_angles(held_out[d]);
+      exact_psi1[d] = direct.psi(0, Eigen::Index(d));
       err = std::max(err, std::abs(map.psi_at(1, theta_d, phi_d) - direct.psi(0, Eigen::Index(d))));
       scale = std::max(scale, std::abs(direct.psi(0, Eigen::Index(d))));
     }
@@ -192,6 +194,13 @@ void fit_on_angular_grids(const HelmholtzPmlSolver& solver, int index, const Out
     spdlog::warn("mode at {:.1f} Hz: held-out angular interpolation error {:.2e} above the preset's {:.1e} after {} "
                  "grid refinements",
                  map.frequency_hz, out.angular_error, P.angular_tolerance, P.max_grid_refinements);
+  // What is stored: the compact map, bicubic on a subgrid in 32-bit floats (docs/theory.md §2.5).
+  if (P.compact_tolerance > 0) {
+    const size_t fine_nodes = map.theta.size() * map.phi.size();
+    out.compact_error = make_compact(&map, held_out, exact_psi1, P.compact_tolerance);
+    spdlog::debug("mode at {:.1f} Hz: compact map {}x{} (of {} nodes), bicubic, float32: within {:.1e}",
+                  map.frequency_hz, map.theta.size(), map.phi.size(), fine_nodes, out.compact_error);
+  }
 }
 
 }  // namespace

@@ -58,6 +58,10 @@ struct TransferPreset {
   PmlProfile pml_profile = PmlProfile::bermudez;
   double angular_tolerance = 0.005;    // held-out |Ψ1| interpolation error the angular grid must meet
   int max_grid_refinements = 3;
+  // The map as stored (make_compact): bicubic on the coarsest subgrid that holds Ψ1 and the
+  // innermost radius's pressure within this (relative to their maxima) of the grid above and of
+  // the held-out directions' direct fit, in 32-bit floats. 0: the grid above, bilinear, doubles.
+  double compact_tolerance = 2e-3;
   // The benchmark's naive baseline (issue 3, "Performance"): radial layers all p·λ/ppw thick from
   // the body to R_pml (no ratio·r near-field grading) and the pml_layers equally spaced across the
   // PML (no ×1.5 growth). Shells path only.

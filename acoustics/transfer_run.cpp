@@ -43,8 +43,8 @@ namespace {
 // are below the fit tolerance; 7: the shells path's expansion drops the degrees finer than its
 // cube sphere resolves; 8: the air's K − k²M assembled once per mesh (the maps move by round-off,
 // 1e-12, but a resumed run must not mix the two); 9: METIS's pivot order, lockstep GMRES, and
-// bands that share one air mesh (mesh_band_ratio).
-constexpr int kTransferAlgorithmRevision = 9;
+// bands that share one air mesh (mesh_band_ratio); 10: compact maps (bicubic subgrids in float32).
+constexpr int kTransferAlgorithmRevision = 10;
 
 // Identity of the code and arguments a finished mode depends on: a rerun reuses a sidecar mode
 // only when this matches.
@@ -57,7 +57,7 @@ std::string options_key(const TransferOptions& o, const std::string& source_sha)
     << p.max_layer_ratio << '|' << p.angular_points_per_order << '|' << p.min_cells_per_cube_edge << '|'
     << p.sample_inner << '|' << p.sample_outer << '|' << p.sample_radii << '|' << p.max_terms << '|'
     << p.fit_tolerance << '|' << p.band_width << '|' << p.mesh_band_ratio << '|' << p.band_max_iterations << '|' << p.band_tolerance << '|' << p.pml_gap << '|' << p.pml_thickness << '|' << p.pml_layers << '|' << p.generic_pml_layers << '|' << p.generic_pml_wavelengths << '|' << p.generic_pml_max_wavelengths << '|' << p.free_edge_ratio << '|' << o.keep_object_triangles << '|'
-    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
+    << to_string(p.pml_profile) << '|' << p.angular_tolerance << '|' << p.max_grid_refinements << '|' << p.compact_tolerance << '|' << p.uniform_layers << '|' << to_string(o.mesh_path) << '|'
     << to_string(o.solver) << '|' << o.terms << '|' << o.open_shell_surrogate << '|' << o.surrogate_thickness << '|' << o.medium.sound_speed << '|' << o.medium.air_density << '|' << o.seed;
   return s.str();
 }
@@ -168,6 +168,35 @@ std::vector<std::vector<size_t>> mesh_bands(const ModalModel& model, const std::
 
 }  // namespace
 
+namespace transfer_detail {
+
+double TransferLayout::band_structural_wavelength(size_t band) const {
+  double shortest = HUGE_VAL;
+  for (size_t g : bands[band])
+    for (int i : groups[g]) shortest = std::min(shortest, structural_wavelength[size_t(i)]);
+  return shortest;
+}
+
+TransferLayout transfer_layout(const ModalModel& model, const Radiator& radiator, const TransferOptions& options) {
+  TransferLayout layout;
+  layout.groups = frequency_groups(model);
+  layout.bands = frequency_bands(model, layout.groups, options.preset.band_width);
+  const int r = model.num_modes();
+  layout.structural_wavelength.assign(size_t(r), 0.0);
+  if (radiator.open_screen)
+    for (int i = 0; i < r; ++i)
+      layout.structural_wavelength[size_t(i)] = modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]);
+  auto own_triangles = [&](size_t b) {
+    const double omega_top = std::sqrt(model.eigenvalues[layout.groups[layout.bands[b].back()].front()]);
+    return screen_surface_size(radiator, omega_top, layout.band_structural_wavelength(b), options) == 0;
+  };
+  layout.meshes =
+      mesh_bands(model, layout.groups, layout.bands, std::max(1.0, options.preset.mesh_band_ratio), own_triangles);
+  return layout;
+}
+
+}  // namespace transfer_detail
+
 void run_transfer(const std::string& modes_path, const std::string& out_path, const TransferOptions& options,
                   TransferReport* report) {
   TransferReport local;
@@ -211,25 +240,10 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   mpi_barrier();
 
   // Meshes (each for one or more bands), not modes, are spread over the ranks.
-  const std::vector<std::vector<int>> groups = frequency_groups(model);
-  const std::vector<std::vector<size_t>> bands = frequency_bands(model, groups, options.preset.band_width);
-  // Each mode's structural wavelength on the surface (screens are remeshed by it).
-  std::vector<double> structural_wavelength(size_t(r), 0.0);
-  if (radiator.open_screen)
-    for (int i = 0; i < r; ++i)
-      structural_wavelength[size_t(i)] = modal_surface_wavelength(model.mesh, model.shapes[size_t(i)]);
-  auto band_structural_wavelength = [&](const std::vector<size_t>& band_groups) {
-    double shortest = HUGE_VAL;
-    for (size_t g : band_groups)
-      for (int i : groups[g]) shortest = std::min(shortest, structural_wavelength[size_t(i)]);
-    return shortest;
-  };
-  const std::vector<std::vector<size_t>> meshes =
-      mesh_bands(model, groups, bands, std::max(1.0, options.preset.mesh_band_ratio), [&](size_t b) {
-        const double omega_top = std::sqrt(model.eigenvalues[groups[bands[b].back()].front()]);
-        return transfer_detail::screen_surface_size(radiator, omega_top, band_structural_wavelength(bands[b]),
-                                                    options) == 0;
-      });
+  const transfer_detail::TransferLayout layout = transfer_detail::transfer_layout(model, radiator, options);
+  const std::vector<std::vector<int>>& groups = layout.groups;
+  const std::vector<std::vector<size_t>>& bands = layout.bands;
+  const std::vector<std::vector<size_t>>& meshes = layout.meshes;
   for (int i : options.only_modes)
     if (i < 0 || i >= r)
       throw InputError("--modes " + std::to_string(i) + ": " + modes_path + " has modes 0.." + std::to_string(r - 1),
@@ -314,7 +328,7 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
           std::snprintf(name, sizeof name, "pressure_mode_%05d.vtu", i);
           band.vtu_paths.back() = (fs::path(options.vtu_dir) / name).string();
         }
-        band.structural_wavelength = std::min(band.structural_wavelength, structural_wavelength[size_t(i)]);
+        band.structural_wavelength = std::min(band.structural_wavelength, layout.structural_wavelength[size_t(i)]);
       }
     // Each mode is written to the sidecar as soon as its map is done.
     auto finished = [&](size_t slot, const ModeTransfer& solved) {
@@ -385,7 +399,8 @@ void run_transfer(const std::string& modes_path, const std::string& out_path, co
   write_ffat_file(maps, out_path);
   fs::remove_all(sidecar);
   report->complete = true;
-  spdlog::info("transfer: wrote {} ({} modes, {:.1f} MB of maps)", out_path, r, ffat_bytes(maps) / 1e6);
+  spdlog::info("transfer: wrote {} ({} modes, {:.1f} MB on disk, {:.1f} MB of maps in memory)", out_path, r,
+               double(fs::file_size(out_path)) / 1e6, ffat_bytes(maps) / 1e6);
 }
 
 }  // namespace shellsound::acoustics

@@ -1,11 +1,13 @@
 // shellsound transfer obj.modes.h5 -o obj.ffat.h5: the acoustic transfer of every mode (FEM + PML,
 // FFAT maps); `mpirun -np N shellsound transfer ...` spreads the modes over ranks.
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "acoustics/transfer.h"
+#include "acoustics/transfer_cost.h"
 #include "cli/commands.h"
 #include "common/error.h"
 
@@ -17,6 +19,7 @@ struct TransferArgs {
   std::string pml_profile = "bermudez", open_shell = "screen";
   std::vector<int> vtu_modes, only_modes;
   int terms = 0, stop_after = 0, band_iterations = -1;
+  bool dry_run = false;
   double surrogate_thickness = 0, band_width = -1, band_tolerance = -1, mesh_band_ratio = -1;
 };
 
@@ -28,7 +31,10 @@ void add_transfer_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("transfer", "Acoustic transfer of every mode (FEM + PML, FFAT maps) -> *.ffat.h5; "
                                              "`mpirun -np N shellsound transfer ...` spreads the modes over ranks");
   cmd->add_option("modes", t.modes_path, "modal model (*.modes.h5)")->required();
-  cmd->add_option("-o,--output", t.out_path, "output FFAT maps (*.ffat.h5)")->required();
+  cmd->add_option("-o,--output", t.out_path, "output FFAT maps (*.ffat.h5); with --dry-run, not written");
+  cmd->add_flag("--dry-run", t.dry_run,
+                "print the bands, their meshes' unknowns and the estimated seconds and memory of each, and the "
+                "total; nothing is solved and no file is written (docs/performance.md, \"The transfer cost model\")");
   cmd->add_option("--preset", t.preset, "draft | standard | reference | standard-direct | naive (the benchmark baseline)")->capture_default_str();
   cmd->add_option("--mesh-path", t.mesh_path, "auto | generic (gmsh tetrahedra) | shells (concentric hexes)")
       ->capture_default_str();
@@ -101,6 +107,13 @@ void add_transfer_command(CLI::App& app) {
         throw InputError("--band-tolerance must be in (0, 1)", "give a relative residual such as 1e-12");
       o.preset.band_tolerance = t.band_tolerance;
     }
+    if (t.dry_run) {
+      const ModalModel model = read_modal_model(t.modes_path);
+      std::cout << acoustics::format_transfer_cost(acoustics::estimate_transfer_cost(model, o)) << std::flush;
+      return;
+    }
+    if (t.out_path.empty())
+      throw InputError("transfer needs -o/--output (the FFAT maps to write)", "give -o OUT.ffat.h5, or --dry-run");
     acoustics::run_transfer(t.modes_path, t.out_path, o);
   });
 }

@@ -111,6 +111,25 @@ void File::write3(const std::string& dataset, const std::vector<double>& data, h
   write_raw(*this, dataset, H5T_NATIVE_DOUBLE, data.data(), {d0, d1, d2});
 }
 
+void File::write3_compact(const std::string& dataset, const std::vector<double>& data, hsize_t d0, hsize_t d1,
+                          hsize_t d2) {
+  if (data.size() != d0 * d1 * d2) throw NumericalError("write3_compact: size mismatch for " + dataset);
+  const std::vector<float> values(data.begin(), data.end());
+  const std::vector<hsize_t> dims{d0, d1, d2}, chunk{1, d1, d2};
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
+  H5Pset_create_intermediate_group(lcpl.id(), 1);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  if (d0 > 0 && d1 > 0 && d2 > 0) {
+    H5Pset_chunk(dcpl.id(), 3, chunk.data());
+    H5Pset_shuffle(dcpl.id());
+    H5Pset_deflate(dcpl.id(), 6);
+  }
+  Handle space(H5Screate_simple(3, dims.data(), nullptr));
+  Handle ds(H5Dcreate2(id(), dataset.c_str(), H5T_IEEE_F32LE, space.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT));
+  if (!ds.valid() || H5Dwrite(ds.id(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw NumericalError(path() + ": writing dataset " + dataset + " failed");
+}
+
 std::vector<hsize_t> File::shape(const std::string& dataset) const {
   if (!exists(dataset)) fail("missing dataset " + dataset);
   Handle ds(H5Dopen2(id(), dataset.c_str(), H5P_DEFAULT));

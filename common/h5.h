@@ -46,6 +46,10 @@ class File {
   // A 3-D dataset [d0, d1, d2] from row-major data.
   void write3(const std::string& dataset, const std::vector<double>& data, hsize_t d0, hsize_t d1,
               hsize_t d2);
+  // The same stored as 32-bit floats, in chunks of one [d1, d2] slice through HDF5's shuffle and
+  // deflate filters (read back by read_doubles like any dataset).
+  void write3_compact(const std::string& dataset, const std::vector<double>& data, hsize_t d0, hsize_t d1,
+                      hsize_t d2);
 
   std::vector<hsize_t> shape(const std::string& dataset) const;
   // Reads a dataset of any rank as a flat row-major vector; `shape` receives its dimensions.

@@ -240,6 +240,23 @@ void require_indices(const ModesReader& in, const std::string& name, const std::
 
 }  // namespace
 
+ModalModel modes_subset(const ModalModel& model, const std::vector<int>& modes) {
+  ModalModel sub = model;
+  sub.shapes.clear();
+  sub.eigenvalues.resize(int(modes.size()));
+  sub.residuals.resize(int(modes.size()));
+  Eigen::MatrixXd angles(model.edge_angles.rows() ? int(modes.size()) : 0, model.edge_angles.cols());
+  for (size_t k = 0; k < modes.size(); ++k) {
+    const int i = modes[k];
+    sub.shapes.push_back(model.shapes[size_t(i)]);
+    sub.eigenvalues[int(k)] = model.eigenvalues[i];
+    sub.residuals[int(k)] = model.residuals[i];
+    if (angles.rows()) angles.row(int(k)) = model.edge_angles.row(i);
+  }
+  sub.edge_angles = angles;
+  return sub;
+}
+
 ModalModel read_modal_model(const std::string& path) {
   ModesReader in(path);  // throws for a missing, non-HDF5, corrupt or truncated file
   ModalModel m;

@@ -33,6 +33,10 @@ struct ModalModel {
   double frequency_hz(int i) const;
 };
 
+// The model holding only modes `modes` (indices into model, in that order): their shapes,
+// eigenvalues, residuals and edge angles; the mesh and material unchanged.
+ModalModel modes_subset(const ModalModel& model, const std::vector<int>& modes);
+
 // Writes the file atomically (temporary name, then rename).
 void write_modal_model(const ModalModel& model, const std::string& path);
 // Reads and checks it against the schema; throws InputError naming the field and the fix.

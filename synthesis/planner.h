@@ -14,8 +14,9 @@
 // - Transfer maps: for the modes that the scene's impacts excite within `excitation_db` of the
 //   object's most excited mode (impulse energy ½ Σ (J_i S(ω_i))², listener-independent: moving a
 //   listener never asks for new maps). "auto" computes FFAT maps for closed objects whose maps are
-//   estimated under `transfer_budget_s`, and uses the monopole model otherwise (open shells'
-//   maps, two-sided screens, are validated but have no per-frequency cost model here yet).
+//   estimated under `transfer_budget_s` (once the modes exist, by the transfer's cost model,
+//   acoustics/transfer_cost.h), and uses the monopole model otherwise (open shells' maps,
+//   two-sided screens, are validated but not bought by "auto" yet).
 // - Nonlinearity ("auto"): on when the estimated peak deflection over thickness, w/h, reaches
 //   `nonlinear_threshold`. The estimate (synthesis/object_strikes.h) is the linear modal response
 //   at each struck vertex (each impact alone; before the modes exist, the infinite plate's

@@ -120,6 +120,20 @@ NonlinearPlan plan_nonlinear(const ObjectFacts& f, const NonlinearDecision& d, c
   return p;
 }
 
+namespace {
+
+// The maps' seconds: the transfer's cost model over the modes to map (all modes when none are
+// chosen yet) once the modes exist; per mode before.
+double maps_seconds(const ObjectFacts& f, const std::vector<int>& mapped, int n) {
+  if (!f.modes_known || !f.transfer_seconds) return n * estimate_map_seconds(f.closed);
+  std::vector<int> modes = mapped;
+  if (modes.empty())
+    for (int i = 0; i < int(f.frequencies_hz.size()); ++i) modes.push_back(i);
+  return modes.empty() ? 0.0 : f.transfer_seconds(modes);
+}
+
+}  // namespace
+
 TransferDecision decide_transfer(const ObjectFacts& f, const PlannerSettings& s) {
   if (f.force_monopole) return {"monopole", "--compare variant: monopole"};
   if (f.from_artifacts)
@@ -128,12 +142,12 @@ TransferDecision decide_transfer(const ObjectFacts& f, const PlannerSettings& s)
   if (f.transfer != "auto") return {f.transfer, "effects.transfer is \"" + f.transfer + "\""};
   const std::vector<int> mapped = excited_modes(f, s);
   const int n = f.modes_known ? int(mapped.empty() ? f.frequencies_hz.size() : mapped.size()) : select_modes(f, s).mode_cap;
-  const double est = n * estimate_map_seconds(f.closed);
+  const double est = maps_seconds(f, mapped, n);
   if (!f.closed)
     return {"monopole",
             "auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk) "
-            "cost 15-150 s per mode on the default can, rising with frequency, and the planner has no "
-            "per-frequency cost model for them yet (docs/scene-format.md, \"What the planner decides\"); ask for "
+            "are estimated at " + fmt("%.0f", est) + " s, and the planner does not buy them yet "
+            "(docs/scene-format.md, \"What the planner decides\"); ask for "
             "\"transfer\": \"ffat\" to compute them. The monopole model is Harmonic Shells' comparison "
             "model: its level is one arbitrary constant"};
   if (est > s.transfer_budget_s)
@@ -150,7 +164,7 @@ PlanStep plan_transfer(const ObjectFacts& f, const TransferDecision& d, const Pl
           "FFAT maps (preset " + s.transfer_preset + ") for " + std::to_string(n_maps) + " modes" +
               (f.impacts_known ? "" : " at most (the modes excited within " + fmt("%.0f", -s.excitation_db) +
                                           " dB of the strongest: decided once the modes exist)"),
-          d.reason, n_maps * estimate_map_seconds(f.closed)};
+          d.reason, maps_seconds(f, f.impacts_known ? excited_modes(f, s) : std::vector<int>(), n_maps)};
 }
 
 PlanStep plan_synthesis(const SynthesisFacts& f, const PlannerSettings& s) {

@@ -9,6 +9,7 @@
 //
 // A returned PlanStep's action is "compute" for an artifact the plan would compute: the pipeline,
 // which knows what the cache holds, makes it "cached" (and 0 s).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct ObjectFacts {
   // Known once the modes exist.
   bool modes_known = false;
   std::vector<double> frequencies_hz;  // of every mode computed, ascending
+  // The seconds the FFAT maps of these modes (indices into frequencies_hz) take, by the
+  // transfer's cost model (acoustics/transfer_cost.h); empty: estimate_map_seconds per mode.
+  std::function<double(const std::vector<int>& modes)> transfer_seconds;
   // Known once the modes and every impact (a drop's too) are: the decisions are then final.
   bool impacts_known = false;
   std::vector<double> mode_energies;   // impulse energy ½ Σ_impacts (J_i S(ω_i))² of each mode

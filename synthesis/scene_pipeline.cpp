@@ -9,6 +9,7 @@
 
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
+#include "acoustics/transfer_cost.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/log.h"
@@ -379,6 +380,12 @@ class Pipeline {
     if (o.model) {
       f.modes_known = true;
       for (int i = 0; i < o.model->num_modes(); ++i) f.frequencies_hz.push_back(o.model->frequency_hz(i));
+      // What the maps of some of these modes cost: the transfer's own cost model.
+      f.transfer_seconds = [model = o.model, preset = set_.transfer_preset](const std::vector<int>& modes) {
+        acoustics::TransferOptions options;
+        options.preset = acoustics::transfer_preset(preset);
+        return acoustics::estimate_transfer_cost(modes_subset(*model, modes), options).seconds;
+      };
     }
     if (o.impacts_known) {
       f.impacts_known = true;
@@ -576,19 +583,7 @@ class Pipeline {
     if (s.from_artifacts()) return;  // loaded with the modes
     if (o.transfer != "ffat" || o.mapped.empty()) return;
     // The maps belong to a model holding exactly the mapped modes (their own file in the cache).
-    auto sub = std::make_shared<ModalModel>(*o.model);
-    sub->shapes.clear();
-    sub->eigenvalues.resize(int(o.mapped.size()));
-    sub->residuals.resize(int(o.mapped.size()));
-    Eigen::MatrixXd angles(o.model->edge_angles.rows() ? int(o.mapped.size()) : 0, o.model->edge_angles.cols());
-    for (size_t k = 0; k < o.mapped.size(); ++k) {
-      const int i = o.mapped[k];
-      sub->shapes.push_back(o.model->shapes[size_t(i)]);
-      sub->eigenvalues[int(k)] = o.model->eigenvalues[i];
-      sub->residuals[int(k)] = o.model->residuals[i];
-      if (angles.rows()) angles.row(int(k)) = o.model->edge_angles.row(i);
-    }
-    sub->edge_angles = angles;
+    auto sub = std::make_shared<ModalModel>(modes_subset(*o.model, o.mapped));
     const std::string key = ffat_key(o);
     const std::string sub_path = cache_.path("ffat", key, "modes.h5");
     std::function<std::shared_ptr<acoustics::FfatMaps>(const std::string&)> load = [&](const std::string& p) {

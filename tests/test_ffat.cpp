@@ -421,31 +421,42 @@ TEST(FfatMap, PressureReproducesExactSpheresAtGridDirections) {
     EXPECT_LT(std::abs(m.pressure(x) - exact_pressure(s, air, omega, x)), 1e-13 * std::abs(exact_pressure(s, air, omega, x)));
 }
 
+namespace {
+
+// A smooth field of the direction, periodic in φ and regular at the poles, and its map on the
+// grid of level `level` (nθ = 8·2^level + 1, nφ = 16·2^level), bilinear.
+std::complex<double> smooth_field(double theta, double phi) {
+  const Eigen::Vector3d d = direction(theta, phi);
+  return std::exp(I * (1.1 * d.x() + 0.6 * d.y() - 0.4 * d.z())) + d.z() * d.z() * d.x();
+}
+FfatModeMap smooth_field_map(int level) {
+  const int nt = 8 * (1 << level) + 1, np = 16 * (1 << level);
+  FfatModeMap m;
+  m.wavenumber = 1.0;
+  m.theta = ffat_theta_grid(nt);
+  m.phi = ffat_phi_grid(np);
+  Eigen::MatrixXcd psi(nt, np);
+  for (int i = 0; i < nt; ++i)
+    for (int l = 0; l < np; ++l) psi(i, l) = smooth_field(m.theta[size_t(i)], m.phi[size_t(l)]);
+  m.psi = {psi};
+  return m;
+}
+
+}  // namespace
+
 TEST(FfatMap, BilinearInterpolationConvergesAtSecondOrder) {
-  // A smooth field of the direction, periodic in φ and regular at the poles.
-  auto f = [](double theta, double phi) {
-    const Eigen::Vector3d d = direction(theta, phi);
-    return std::exp(I * (1.1 * d.x() + 0.6 * d.y() - 0.4 * d.z())) + d.z() * d.z() * d.x();
-  };
+  auto f = smooth_field;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::pair<double, double>> probes;
   for (int k = 0; k < 400; ++k) probes.emplace_back(std::acos(1 - 2 * u(rng)), 2 * kPi * u(rng));
   std::vector<double> errors;
   for (int level = 0; level < 3; ++level) {
-    const int nt = 8 * (1 << level) + 1, np = 16 * (1 << level);
-    FfatModeMap m;
-    m.wavenumber = 1.0;
-    m.theta = ffat_theta_grid(nt);
-    m.phi = ffat_phi_grid(np);
-    Eigen::MatrixXcd psi(nt, np);
-    for (int i = 0; i < nt; ++i)
-      for (int l = 0; l < np; ++l) psi(i, l) = f(m.theta[size_t(i)], m.phi[size_t(l)]);
-    m.psi = {psi};
+    const FfatModeMap m = smooth_field_map(level);
     double err = 0.0;
     for (auto [t, p] : probes) err = std::max(err, std::abs(m.psi_at(1, t, p) - f(t, p)));
     // Exact at the nodes.
-    EXPECT_LT(std::abs(m.psi_at(1, m.theta[3], m.phi[5]) - psi(3, 5)), 1e-15);
+    EXPECT_LT(std::abs(m.psi_at(1, m.theta[3], m.phi[5]) - m.psi[0](3, 5)), 1e-15);
     errors.push_back(err);
   }
   for (int level = 1; level < 3; ++level) {
@@ -454,6 +465,91 @@ TEST(FfatMap, BilinearInterpolationConvergesAtSecondOrder) {
     EXPECT_LT(ratio, 4.7);
   }
   EXPECT_LT(errors.back(), 1e-2);
+}
+
+// The compact maps' bicubic reading: third order on the same smooth field (Catmull-Rom: the
+// error falls about 8-fold per halving of h), at the poles too, where the rows beyond the pole are those half a
+// turn round on its other side; exact at the nodes.
+TEST(FfatMap, BicubicInterpolationConvergesAtThirdOrderAcrossThePoles) {
+  auto f = smooth_field;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::pair<double, double>> probes;
+  for (int k = 0; k < 400; ++k) probes.emplace_back(std::acos(1 - 2 * u(rng)), 2 * kPi * u(rng));
+  for (int k = 0; k < 100; ++k) probes.emplace_back(0.2 * u(rng), 2 * kPi * u(rng));          // by the north pole
+  for (int k = 0; k < 100; ++k) probes.emplace_back(kPi - 0.2 * u(rng), 2 * kPi * u(rng));   // and the south
+  std::vector<double> errors, bilinear;
+  for (int level = 0; level < 3; ++level) {
+    FfatModeMap m = smooth_field_map(level);
+    const Eigen::MatrixXcd psi = m.psi[0];
+    double err_bilinear = 0.0;
+    for (auto [t, p] : probes) err_bilinear = std::max(err_bilinear, std::abs(m.psi_at(1, t, p) - f(t, p)));
+    m.interpolation = FfatInterpolation::cubic;
+    double err = 0.0;
+    for (auto [t, p] : probes) err = std::max(err, std::abs(m.psi_at(1, t, p) - f(t, p)));
+    EXPECT_LT(std::abs(m.psi_at(1, m.theta[3], m.phi[5]) - psi(3, 5)), 1e-14);
+    EXPECT_LT(std::abs(m.psi_at(1, 0.0, 1.0) - psi(0, 0)), 1e-14);  // the pole: one value
+    errors.push_back(err);
+    bilinear.push_back(err_bilinear);
+  }
+  for (int level = 1; level < 3; ++level) {
+    const double ratio = errors[size_t(level) - 1] / errors[size_t(level)];
+    EXPECT_GT(ratio, 6.5) << "level " << level << ": errors " << errors[size_t(level) - 1] << " -> " << errors[size_t(level)];
+  }
+  // On the finest grid, an order of magnitude below the bilinear reading of the same nodes.
+  EXPECT_LT(errors.back(), 0.1 * bilinear.back());
+}
+
+// make_compact keeps the coarsest subgrid within its tolerance: a field of low degree on a fine
+// grid goes to every fourth node, and what it keeps holds the dropped nodes and the given
+// directions to the tolerance; a tolerance below what any subgrid reaches keeps the full grid.
+TEST(FfatMap, CompactFormKeepsTheCoarsestSubgridWithinItsTolerance) {
+  auto f = [](int j, double theta, double phi) {
+    const Eigen::Vector3d d = direction(theta, phi);
+    return std::complex<double>(j + 1.0, 0.3) * std::exp(I * (0.9 * d.x() - 0.5 * d.z())) + d.y() * d.z();
+  };
+  FfatModeMap fine;
+  fine.wavenumber = 10.0;
+  fine.radii = {0.2, 0.3, 0.5, 0.8};
+  const int nt = 65, np = 128;
+  fine.theta = ffat_theta_grid(nt);
+  fine.phi = ffat_phi_grid(np);
+  for (int j = 0; j < 2; ++j) {
+    Eigen::MatrixXcd psi(nt, np);
+    for (int i = 0; i < nt; ++i)
+      for (int l = 0; l < np; ++l) psi(i, l) = f(j, fine.theta[size_t(i)], fine.phi[size_t(l)]);
+    fine.psi.push_back(psi);
+  }
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::Vector3d> held_out(48);
+  std::vector<std::complex<double>> exact(48);
+  for (size_t d = 0; d < held_out.size(); ++d) {
+    held_out[d] = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    exact[d] = f(0, std::acos(held_out[d].z()), std::atan2(held_out[d].y(), held_out[d].x()));
+  }
+  FfatModeMap compact = fine;
+  const double error = make_compact(&compact, held_out, exact, 1e-3);
+  EXPECT_EQ(compact.interpolation, FfatInterpolation::cubic);
+  EXPECT_EQ(compact.theta.size(), 17u);  // every fourth node
+  EXPECT_EQ(compact.phi.size(), 32u);
+  EXPECT_LE(error, 1e-3);
+  double worst = 0, scale = 0;
+  for (size_t d = 0; d < held_out.size(); ++d) {
+    const double theta = std::acos(held_out[d].z()), phi = std::atan2(held_out[d].y(), held_out[d].x());
+    worst = std::max(worst, std::abs(compact.psi_at(1, theta, phi) - exact[d]));
+    scale = std::max(scale, std::abs(exact[d]));
+  }
+  EXPECT_LE(worst / scale, 1e-3);
+  // Stored values are 32-bit floats.
+  volatile float as_float = float(compact.psi[1](3, 7).real());  // volatile: see rounded_to_float
+  EXPECT_EQ(compact.psi[1](3, 7).real(), double(as_float));
+  EXPECT_NE(compact.psi[1](3, 7).real(), fine.psi[1](12, 28).real());  // the value there, rounded
+  FfatModeMap strict = fine;
+  make_compact(&strict, held_out, exact, 1e-12);
+  EXPECT_EQ(strict.theta.size(), size_t(nt));
+  EXPECT_EQ(strict.interpolation, FfatInterpolation::cubic);
+  EXPECT_THROW(make_compact(&strict, held_out, exact, 1e-3), std::invalid_argument);  // compact already
 }
 
 TEST(FfatMap, InterpolationIsPeriodicInPhi) {
@@ -574,6 +670,7 @@ void expect_same(const FfatMaps& a, const FfatMaps& b) {
     EXPECT_EQ(x.fit_condition, y.fit_condition);
     EXPECT_EQ(x.solve_seconds, y.solve_seconds);
     EXPECT_EQ(x.unknowns, y.unknowns);
+    EXPECT_EQ(x.interpolation, y.interpolation);
     ASSERT_EQ(x.terms(), y.terms());
     for (int j = 0; j < x.terms(); ++j) EXPECT_TRUE(x.psi[size_t(j)] == y.psi[size_t(j)]) << "mode " << i << " term " << j;
   }
@@ -582,6 +679,41 @@ void expect_same(const FfatMaps& a, const FfatMaps& b) {
 }  // namespace
 
 using FfatFile = TempDir;
+
+// A compact map (bicubic, 32-bit floats in HDF5's shuffle and deflate filters) reads back as it
+// was held: its values already rounded to floats, its interpolation named on its group.
+TEST_F(FfatFile, CompactMapsRoundTripAsFloatsWithTheirInterpolation) {
+  FfatMaps maps = random_maps();
+  for (FfatModeMap& m : maps.modes) {
+    m.interpolation = FfatInterpolation::cubic;
+    for (Eigen::MatrixXcd& psi : m.psi)
+      for (Eigen::Index k = 0; k < psi.size(); ++k) {
+        volatile float re = float(psi.data()[k].real()), im = float(psi.data()[k].imag());  // not folded away
+        psi.data()[k] = {double(re), double(im)};
+      }
+  }
+  const std::string p = path("compact.ffat.h5");
+  write_ffat_file(maps, p);
+  expect_same(maps, read_ffat_file(p));
+  {
+    const h5::File f = h5::File::open_read(p);
+    EXPECT_EQ(f.attr_string("/ffat/mode_00001", "interpolation"), "cubic");
+    h5::Handle ds(H5Dopen2(f.id(), "/ffat/mode_00001/psi_re", H5P_DEFAULT));
+    h5::Handle type(H5Dget_type(ds.id()));
+    EXPECT_EQ(H5Tget_size(type.id()), 4u);  // 32-bit floats
+  }
+  // An interpolation the reader does not know is refused, naming it.
+  {
+    RawFile raw(p);
+    raw.set_string("/ffat/mode_00000", "interpolation", "spline");
+  }
+  try {
+    read_ffat_file(p);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.problem()).find("interpolation"), std::string::npos) << e.problem();
+  }
+}
 
 TEST_F(FfatFile, RoundTripIsBitExact) {
   const FfatMaps maps = random_maps();

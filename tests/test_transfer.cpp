@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <sstream>
 
 #include <unistd.h>  // environ
@@ -17,6 +18,7 @@
 #include "acoustics/open_shell_surrogate.h"
 #include "acoustics/spherical_functions.h"
 #include "acoustics/transfer.h"
+#include "acoustics/transfer_cost.h"
 #include "common/error.h"
 #include "common/h5.h"
 #include "meshes/generators.h"
@@ -282,6 +284,8 @@ TEST(TransferGeneric, OscillatingSphereHighKaWithHalfWavelengthPml) { expect_gen
 // mesh. The higher frequency is solved by GMRES on the lower's factorization: its map is within the preset's 1 % of the exact field at 3a, its
 // radiation damping within 1 %, and it equals, to 1e-9, the map of a direct factorization at its
 // own frequency on the same mesh (band_max_iterations = 0).
+// Nearby frequencies of a band are solved by GMRES on its factorization, three of them in
+// lockstep (one multi-right-hand-side solve per iteration), each to the direct solve's maps.
 TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
   const double a = 0.1;
   Medium medium;
@@ -293,7 +297,7 @@ TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
   radiator.center.setZero();
   radiator.bounding_radius = radiator.sphere_radius = a;
   TransferBand band;
-  for (const double ka : {2.0, 2.06}) {
+  for (const double ka : {2.0, 2.06, 1.97, 2.03}) {
     const double omega = ka / a * medium.sound_speed;
     band.omegas.push_back(omega);
     band.data.push_back([=](const Eigen::Vector3d& x, const Eigen::Vector3d&) {
@@ -306,19 +310,21 @@ TEST(TransferBand, NearbyFrequencyIsSolvedByGmresOnTheBandsFactorization) {
   const std::vector<ModeTransfer> near = transfer_band(radiator, band, options, 1);
   options.preset.band_max_iterations = 0;
   const std::vector<ModeTransfer> direct = transfer_band(radiator, band, options, 1);
-  ASSERT_EQ(near.size(), 2u);
-  // The factorization is made at the frequency nearest the band's geometric middle, the lower
-  // of two equally near: ka = 2. The other is solved near it.
-  const size_t factored = 0, iterated = 1;
+  ASSERT_EQ(near.size(), 4u);
+  // The factorization is made at the frequency nearest the band's geometric middle (ka 2.0145):
+  // ka = 2. The others are solved near it.
+  const size_t factored = 0;
   EXPECT_EQ(near[factored].stats.iterations, 0);
-  EXPECT_GT(near[iterated].stats.iterations, 0);
-  EXPECT_LE(near[iterated].stats.iterations, 40);
-  EXPECT_NEAR(near[iterated].factored_at_hz, band.omegas[factored] / (2 * M_PI), 1e-9);
-  EXPECT_EQ(direct[iterated].stats.iterations, 0);
-  EXPECT_EQ(near[iterated].stats.unknowns, direct[iterated].stats.unknowns);
+  for (const size_t iterated : {1, 2, 3}) {
+    EXPECT_GT(near[iterated].stats.iterations, 0);
+    EXPECT_LE(near[iterated].stats.iterations, 40);
+    EXPECT_NEAR(near[iterated].factored_at_hz, band.omegas[factored] / (2 * M_PI), 1e-9);
+    EXPECT_EQ(direct[iterated].stats.iterations, 0);
+    EXPECT_EQ(near[iterated].stats.unknowns, direct[iterated].stats.unknowns);
+  }
   std::mt19937 rng(3);
   std::normal_distribution<double> normal;
-  for (size_t f = 0; f < 2; ++f) {
+  for (size_t f = 0; f < 4; ++f) {
     const double omega = band.omegas[f];
     double err = 0, diff = 0, scale = 0;
     for (int d = 0; d < 200; ++d) {
@@ -494,6 +500,34 @@ TEST_F(TransferFiles, ChosenModesAreSolvedAloneAndTheOutputWaitsForTheRest) {
   const std::string whole = (dir_ / "whole.ffat.h5").string();
   run_transfer(modes_, whole, draft());
   expect_same_datasets(read_ffat_file(whole), pieced, 1e-12);
+}
+
+// The cost model lays the modes out as the run does (the quintuplet's band and the 2.04 kHz
+// band on one air mesh), and `transfer --dry-run` prints a row per band and, last, the total:
+// nothing is solved and no file is written.
+TEST_F(TransferFiles, DryRunPrintsEachBandsCostAndTheTotalAndWritesNothing) {
+  const TransferCost cost = estimate_transfer_cost(model_, TransferOptions());
+  ASSERT_EQ(cost.meshes.size(), 1u);
+  ASSERT_EQ(cost.meshes[0].bands.size(), 2u);
+  EXPECT_EQ(cost.meshes[0].bands[0].modes, 5);
+  EXPECT_EQ(cost.meshes[0].bands[1].modes, 1);
+  EXPECT_EQ(cost.modes, model_.num_modes());
+  EXPECT_GT(cost.meshes[0].unknowns, 1000);
+  EXPECT_GT(cost.seconds, 0);
+  EXPECT_GT(cost.peak_bytes, 0);
+  const std::string out = (dir_ / "dry.ffat.h5").string(), log = (dir_ / "dry.log").string();
+  const std::string command = without_mpi_environment() + std::string(SHELLSOUND_BINARY) + " transfer " + modes_ +
+                              " -o " + out + " --dry-run > " + log + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::stringstream text;
+  text << std::ifstream(log).rdbuf();
+  ASSERT_EQ(WEXITSTATUS(status), 0) << text.str();
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(text, line);) lines.push_back(line);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_TRUE(std::regex_match(lines.back(), std::regex("total: [0-9]+ s, peak [0-9.]+ GB"))) << lines.back();
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
 }
 
 TEST_F(TransferFiles, SidecarOfAnotherModelIsRefused) {
