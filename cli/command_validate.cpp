@@ -16,6 +16,8 @@
 #include "modal/material.h"
 #include "modal/modal_model.h"
 #include "validation/convergence.h"
+#include "validation/fallback_check.h"
+#include "validation/scene_transfer_study.h"
 #include "validation/nonlinear_backbone.h"
 #include "validation/shell_validation.h"
 #include "validation/solid_validation.h"
@@ -40,6 +42,9 @@ struct ValidateArgs {
   int sphere_triangles = 20480; // spheres: the generic path's sphere
   bool extra_term = false;      // spheres: M = n + 2 for every case
   std::string model_path;  // surrogate: an open shell's modal model
+  std::vector<std::string> fallback_models, fallback_maps;  // fallback: modal files and their maps
+  std::string scene;                       // scene-transfer: the scene ("": the built-in default)
+  std::vector<double> budgets;             // scene-transfer: the budgeted variants' seconds per object
   int mode = 0;
   double thickness = 4e-3;
   std::string preset = "standard";
@@ -53,7 +58,7 @@ void add_validate_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("validate", "Validation studies against exact solutions, written as a report: "
                                              "shells (spheres, plates), convergence (default can), "
                                              "spheres (acoustic transfer vs exact radiators)");
-  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate | solids | solids-cost | backbone")->required();
+  cmd->add_option("study", v.study, "shells | convergence | spheres | surrogate | solids | solids-cost | backbone | fallback | scene-transfer")->required();
   cmd->add_option("--presets", v.presets, "spheres: presets to run (default draft standard reference)");
   cmd->add_option("--paths", v.paths, "spheres: mesh paths to run (default shells generic)");
   cmd->add_option("--ka", v.ka, "spheres: ka values (default 0.1 0.5 1 pi 5 10)");
@@ -65,6 +70,10 @@ void add_validate_command(CLI::App& app) {
   cmd->add_flag("--extra-term", v.extra_term,
                 "spheres: fit every case with M = n + 2 terms (one more than the exact field needs) and report the "
                 "last term's contribution");
+  cmd->add_option("--scene", v.scene, "scene-transfer: the scene (default: the built-in default scene)");
+  cmd->add_option("--budgets", v.budgets, "scene-transfer: transfer budgets (s per object) of the budgeted variants (default 100 400 1600)");
+  cmd->add_option("--models", v.fallback_models, "fallback: modal files (*.modes.h5)");
+  cmd->add_option("--maps", v.fallback_maps, "fallback: their FFAT maps (*.ffat.h5), in the same order");
   cmd->add_option("--model", v.model_path, "surrogate: an open shell's modal model (*.modes.h5)");
   cmd->add_option("--mode", v.mode, "surrogate: the mode to transfer")->capture_default_str();
   cmd->add_option("--thickness", v.thickness, "surrogate: first thickness (m), halved each step")->capture_default_str();
@@ -152,8 +161,18 @@ void add_validate_command(CLI::App& app) {
       md = run_solid_cost_study(v.time_cap);
     } else if (v.study == "backbone") {
       md = run_backbone_report();
+    } else if (v.study == "scene-transfer") {
+      SceneTransferStudyOptions o;
+      o.scene_path = v.scene;
+      o.out_dir = v.out_dir;
+      if (!v.budgets.empty()) o.budgets = v.budgets;
+      md = run_scene_transfer_study(o);
+    } else if (v.study == "fallback") {
+      const auto rows = run_fallback_check(v.fallback_models, v.fallback_maps);
+      md = fallback_check_markdown(rows);
+      write_text_atomically(v.out_dir + "/fallback.csv", fallback_check_csv(rows));
     } else {
-      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres, surrogate, solids, solids-cost or backbone");
+      throw InputError("unknown study '" + v.study + "'", "use shells, convergence, spheres, surrogate, solids, solids-cost, backbone, fallback or scene-transfer");
     }
     write_text_atomically(v.out_dir + "/" + v.study + ".md", md);
     std::fputs(md.c_str(), stdout);

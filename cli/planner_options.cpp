@@ -11,7 +11,7 @@ void add_planner_options(CLI::App* cmd, SynthOptions& o) {
                   "effects.nonlinear \"auto\": nonlinear from this peak deflection / thickness")
       ->capture_default_str();
   cmd->add_option("--transfer-budget", o.settings.transfer_budget_s,
-                  "effects.transfer \"auto\": FFAT maps only when estimated under this many seconds")
+                  "effects.transfer \"auto\": seconds of FFAT maps per object (effects.transfer_budget overrides; 0: the estimate alone)")
       ->capture_default_str();
   cmd->add_option("--transfer-preset", o.settings.transfer_preset, "FFAT preset for the maps the planner computes")
       ->capture_default_str();

@@ -11,12 +11,13 @@
 //   (the lowest ones) unless effects.max_modes says otherwise. Modes above the band are never
 //   computed: the eigen-solve counts the eigenvalues below the band's top by inertia and solves
 //   for those alone.
-// - Transfer maps: for the modes that the scene's impacts excite within `excitation_db` of the
-//   object's most excited mode (impulse energy ½ Σ (J_i S(ω_i))², listener-independent: moving a
-//   listener never asks for new maps). "auto" computes FFAT maps for closed objects whose maps are
-//   estimated under `transfer_budget_s` (once the modes exist, by the transfer's cost model,
-//   acoustics/transfer_cost.h), and uses the monopole model otherwise (open shells' maps,
-//   two-sided screens, are validated but not bought by "auto" yet).
+// - Transfer maps ("auto"): within the object's transfer budget (effects.transfer_budget, default
+//   `transfer_budget_s`), the degenerate multiplets that radiate the most of the strike's sound by
+//   the fallback's estimate (impulse energy ½ Σ (J_i S(ω_i))² times d_rad / (d_rad + d_material),
+//   listener-independent: moving a listener never asks for new maps), priced by the transfer's cost
+//   model (acoustics/transfer_cost.h) with `transfer_cost_margin`; the other modes are heard
+//   through the calibrated estimate (acoustics/radiation_estimate.h). Open shells and closed
+//   objects alike; the monopole model is the --compare variant.
 // - Nonlinearity ("auto"): on when the estimated peak deflection over thickness, w/h, reaches
 //   `nonlinear_threshold`. The estimate (synthesis/object_strikes.h) is the linear modal response
 //   at each struck vertex (each impact alone; before the modes exist, the infinite plate's
@@ -30,9 +31,14 @@ namespace shellsound {
 
 struct PlannerSettings {
   int mode_cap = 120;                  // modes per object when effects.max_modes does not say
-  double excitation_db = -60;          // transfer maps for modes within this of the most excited
   double nonlinear_threshold = 0.3;    // peak deflection / thickness that turns "auto" on
-  double transfer_budget_s = 900;      // "auto": FFAT maps only when estimated below this
+  // "auto": seconds of FFAT maps per object (effects.transfer_budget overrides), chosen so that the
+  // main job (`shellsound demo`) stays within 10 minutes cold on the 2-core machine; the cost
+  // model's estimate times the margin must fit (its error on the can's bands: docs/performance.md,
+  // "The transfer cost model").
+  double transfer_budget_s = 400;
+  double transfer_cost_margin = 1.3;
+  int selection_evaluations = 60;  // cost-model runs select_maps may make per object
   std::string transfer_preset = "draft";
   // Reduced nonlinear model: the first `nonlinear_modes` modes plus the modal derivatives of the
   // first `derivative_sources` (docs/validation.md, "Backbone against the full-order reference": without them the reduced shell locks). A hard hit

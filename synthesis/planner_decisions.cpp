@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <spdlog/spdlog.h>
+
 #include "common/format.h"
 #include "synthesis/cost_models.h"
 
@@ -48,16 +50,104 @@ int expected_modes(const ObjectFacts& f, const PlannerSettings& s) {
   return f.modes_known ? int(f.frequencies_hz.size()) : select_modes(f, s).mode_cap;
 }
 
-// Excitation: the modes' impulse energies ½ Σ (J_i S_i)², listener-independent.
-std::vector<int> excited_modes(const ObjectFacts& f, const PlannerSettings& s) {
-  std::vector<int> mapped;
-  if (!f.impacts_known) return mapped;
-  const std::vector<double>& energy = f.mode_energies;
-  const double top = energy.empty() ? 0 : *std::max_element(energy.begin(), energy.end());
-  for (size_t i = 0; i < energy.size() && i < f.frequencies_hz.size(); ++i)
-    if (top > 0 && energy[i] >= top * std::pow(10.0, s.excitation_db / 10) && f.frequencies_hz[i] >= f.band_lo_hz)
-      mapped.push_back(int(i));
-  return mapped;
+std::vector<double> estimated_radiated_energy(const ObjectFacts& f) {
+  std::vector<double> radiated;
+  if (!f.impacts_known) return radiated;
+  const size_t n = std::min(f.mode_energies.size(), f.frequencies_hz.size());
+  radiated.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    if (f.frequencies_hz[i] < f.band_lo_hz) continue;
+    const double rad = i < f.estimated_radiation_damping.size() ? f.estimated_radiation_damping[i] : 0.0;
+    const double other = i < f.material_damping.size() ? f.material_damping[i] : 0.0;
+    radiated[i] = rad + other > 0 ? f.mode_energies[i] * rad / (rad + other) : 0.0;
+  }
+  return radiated;
+}
+
+double transfer_budget(const ObjectFacts& f, const PlannerSettings& s) {
+  return f.transfer_budget_s >= 0 ? f.transfer_budget_s : s.transfer_budget_s;
+}
+
+MapSelection select_maps(const ObjectFacts& f, const PlannerSettings& s) {
+  if (f.selection) return *f.selection;
+  MapSelection sel;
+  sel.budget_s = transfer_budget(f, s);
+  const std::vector<double> radiated = estimated_radiated_energy(f);
+  double total = 0;
+  for (double e : radiated) total += e;
+  if (radiated.empty() || !(total > 0) || !(sel.budget_s > 0) || !f.transfer_cost) return sel;
+  // Degenerate multiplets: consecutive modes within 1e-3 of the first one's frequency (a pair's
+  // orientation is arbitrary: one of them alone would make the sound depend on it).
+  std::vector<std::vector<int>> multiplets;
+  std::vector<double> energy;
+  for (int i = 0; i < int(radiated.size()); ++i) {
+    if (multiplets.empty() || f.frequencies_hz[size_t(i)] > (1 + 1e-3) * f.frequencies_hz[size_t(multiplets.back().front())])
+      multiplets.emplace_back(), energy.push_back(0.0);
+    multiplets.back().push_back(i);
+    energy.back() += radiated[size_t(i)];
+  }
+  sel.multiplets = int(multiplets.size());
+  std::vector<size_t> order(multiplets.size());
+  for (size_t m = 0; m < order.size(); ++m) order[m] = m;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return energy[a] > energy[b]; });
+  // Greedy on energy per second: of the `kLookahead` most energetic multiplets not yet decided,
+  // take the one that adds the most energy per added second within the budget; drop those that
+  // no longer fit (an air mesh bought later only makes the others cheaper, never dearer, but the
+  // search is kept short).
+  constexpr size_t kLookahead = 4;
+  std::vector<int> chosen;
+  double carried = 0, base_seconds = 0;
+  std::vector<size_t> open(order.begin(), order.end());
+  while (!open.empty() && sel.evaluations < s.selection_evaluations) {
+    double untried = 0;
+    for (const size_t m : open) untried += energy[m];
+    if (!(untried >= 5e-3 * total)) break;
+    size_t best = open.size();
+    double best_rate = -1;
+    acoustics::TransferCost best_cost;
+    std::vector<size_t> rejected;
+    for (size_t j = 0; j < open.size() && j < kLookahead && sel.evaluations < s.selection_evaluations; ++j) {
+      const size_t m = open[j];
+      if (!(energy[m] > 0)) {
+        rejected.push_back(j);
+        continue;
+      }
+      std::vector<int> candidate = chosen;
+      candidate.insert(candidate.end(), multiplets[m].begin(), multiplets[m].end());
+      std::sort(candidate.begin(), candidate.end());
+      const acoustics::TransferCost cost = f.transfer_cost(candidate);
+      ++sel.evaluations;
+      const bool memory = f.memory_bytes > 0 && cost.peak_bytes > f.memory_bytes;
+      const bool fits = !memory && cost.seconds * s.transfer_cost_margin <= sel.budget_s;
+      spdlog::debug("{}: maps of the multiplet at {:.1f} Hz ({} mode(s), {:.2f} % of the estimated radiated energy): {:.0f} s "
+                    "with those chosen before{}",
+                    f.name, f.frequencies_hz[size_t(multiplets[m].front())], multiplets[m].size(), 100 * energy[m] / total,
+                    cost.seconds, memory ? ", over the memory" : (fits ? "" : ", over the budget"));
+      if (memory) ++sel.multiplets_over_memory;
+      if (!fits) {
+        rejected.push_back(j);
+        continue;
+      }
+      const double rate = energy[m] / std::max(1e-3, cost.seconds - base_seconds);
+      if (rate > best_rate) best_rate = rate, best = j, best_cost = cost;
+    }
+    if (best < open.size()) {
+      const size_t m = open[best];
+      chosen.insert(chosen.end(), multiplets[m].begin(), multiplets[m].end());
+      std::sort(chosen.begin(), chosen.end());
+      carried += energy[m];
+      base_seconds = best_cost.seconds;
+      sel.seconds = best_cost.seconds;
+      sel.peak_bytes = best_cost.peak_bytes;
+      rejected.push_back(best);
+    }
+    if (rejected.empty()) break;  // nothing decided (the evaluations ran out)
+    std::sort(rejected.rbegin(), rejected.rend());
+    for (const size_t j : rejected) open.erase(open.begin() + long(j));
+  }
+  sel.modes = chosen;
+  sel.energy_share = carried / total;
+  return sel;
 }
 
 bool reads_infinite_plate_estimate(const ObjectFacts& f) { return !f.impacts_known && nonlinear_is_automatic(f) && f.shell; }
@@ -120,51 +210,81 @@ NonlinearPlan plan_nonlinear(const ObjectFacts& f, const NonlinearDecision& d, c
   return p;
 }
 
-namespace {
-
-// The maps' seconds: the transfer's cost model over the modes to map (all modes when none are
-// chosen yet) once the modes exist; per mode before.
-double maps_seconds(const ObjectFacts& f, const std::vector<int>& mapped, int n) {
-  if (!f.modes_known || !f.transfer_seconds) return n * estimate_map_seconds(f.closed);
-  std::vector<int> modes = mapped;
-  if (modes.empty())
-    for (int i = 0; i < int(f.frequencies_hz.size()); ++i) modes.push_back(i);
-  return modes.empty() ? 0.0 : f.transfer_seconds(modes);
-}
-
-}  // namespace
-
 TransferDecision decide_transfer(const ObjectFacts& f, const PlannerSettings& s) {
   if (f.force_monopole) return {"monopole", "--compare variant: monopole"};
   if (f.from_artifacts)
     return {!f.artifacts_transfer.empty() ? f.artifacts_transfer : (f.artifacts_ffat.empty() ? "monopole" : "ffat"),
             "the scene names the transfer model" + std::string(f.artifacts_ffat.empty() ? "" : " and its maps")};
+  if (f.transfer == "ffat") return {"ffat", "effects.transfer is \"ffat\": every mode in the band mapped"};
   if (f.transfer != "auto") return {f.transfer, "effects.transfer is \"" + f.transfer + "\""};
-  const std::vector<int> mapped = excited_modes(f, s);
-  const int n = f.modes_known ? int(mapped.empty() ? f.frequencies_hz.size() : mapped.size()) : select_modes(f, s).mode_cap;
-  const double est = maps_seconds(f, mapped, n);
-  if (!f.closed)
-    return {"monopole",
-            "auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk) "
-            "are estimated at " + fmt("%.0f", est) + " s, and the planner does not buy them yet "
-            "(docs/scene-format.md, \"What the planner decides\"); ask for "
-            "\"transfer\": \"ffat\" to compute them. The monopole model is Harmonic Shells' comparison "
-            "model: its level is one arbitrary constant"};
-  if (est > s.transfer_budget_s)
-    return {"monopole", "auto: maps estimated at " + fmt("%.0f", est) + " s, over the " + fmt("%.0f", s.transfer_budget_s) +
-                            " s budget (the monopole model's level is one arbitrary constant)"};
-  return {"ffat", "auto: a closed object, maps estimated at " + fmt("%.0f", est) + " s"};
+  const double budget = transfer_budget(f, s);
+  if (!f.impacts_known)
+    return {"ffat", "auto: FFAT maps for the modes that radiate the most of the scene's sound within the " +
+                        fmt("%.0f", budget) + " s budget, the estimate for the rest (chosen once the modes and impacts are known)"};
+  const MapSelection sel = select_maps(f, s);
+  std::string reason;
+  if (budget <= 0) reason = "auto: a transfer budget of 0 s: every mode through the calibrated estimate (no maps)";
+  else if (sel.modes.empty())
+    reason = "auto: no multiplet's maps fit the " + fmt("%.0f", budget) + " s budget (with the cost model's margin " +
+             fmt("%.2g", s.transfer_cost_margin) + "): every mode through the calibrated estimate";
+  else
+    reason = "auto: maps for " + std::to_string(sel.modes.size()) + " modes carrying " + fmt("%.1f", 100 * sel.energy_share) +
+             " % of the estimated radiated energy, estimated at " + fmt("%.0f", sel.seconds) + " s (budget " +
+             fmt("%.0f", budget) + " s, margin " + fmt("%.2g", s.transfer_cost_margin) + "); the other modes through the calibrated estimate";
+  if (sel.multiplets_over_memory > 0)
+    reason += "; " + std::to_string(sel.multiplets_over_memory) + " multiplet(s) left out: their air mesh would not fit in memory";
+  return {"ffat", reason};
 }
+
+namespace {
+
+// "mode 3", "modes 0-1, 5, 7-9": ascending indices, runs collapsed.
+std::string mode_list(const std::vector<int>& modes) {
+  std::string s = modes.size() == 1 ? "mode " : "modes ";
+  for (size_t i = 0; i < modes.size();) {
+    size_t j = i;
+    while (j + 1 < modes.size() && modes[j + 1] == modes[j] + 1) ++j;
+    if (i > 0) s += ", ";
+    s += std::to_string(modes[i]) + (j > i ? "-" + std::to_string(modes[j]) : "");
+    i = j + 1;
+  }
+  return s;
+}
+
+}  // namespace
 
 PlanStep plan_transfer(const ObjectFacts& f, const TransferDecision& d, const PlannerSettings& s) {
   if (f.from_artifacts) return {f.name, "transfer", "use", d.model == "ffat" ? f.artifacts_ffat : d.model, d.reason, 0};
   if (d.model != "ffat") return {f.name, "transfer", "skip", d.model + " model", d.reason, 0};
-  const int n_maps = f.impacts_known ? int(excited_modes(f, s).size()) : expected_modes(f, s);
+  if (!f.impacts_known) {
+    const double budget = f.transfer == "ffat" ? 0.0 : transfer_budget(f, s);
+    return {f.name, "transfer", budget > 0 || f.transfer == "ffat" ? "compute" : "skip",
+            "FFAT maps (preset " + s.transfer_preset + ")" +
+                (f.transfer == "ffat" ? " for every mode in the band" : " within the " + fmt("%.0f", budget) + " s budget"),
+            d.reason, f.transfer == "ffat" ? expected_modes(f, s) * estimate_map_seconds(f.closed) : budget / s.transfer_cost_margin};
+  }
+  std::vector<int> mapped = mapped_modes(f, s);
+  if (mapped.empty()) return {f.name, "transfer", "skip", "the calibrated estimate for every mode", d.reason, 0};
+  const double seconds = f.transfer == "auto" ? select_maps(f, s).seconds
+                        : f.transfer_cost     ? f.transfer_cost(mapped).seconds
+                                              : double(mapped.size()) * estimate_map_seconds(f.closed);
   return {f.name, "transfer", "compute",
-          "FFAT maps (preset " + s.transfer_preset + ") for " + std::to_string(n_maps) + " modes" +
-              (f.impacts_known ? "" : " at most (the modes excited within " + fmt("%.0f", -s.excitation_db) +
-                                          " dB of the strongest: decided once the modes exist)"),
-          d.reason, maps_seconds(f, f.impacts_known ? excited_modes(f, s) : std::vector<int>(), n_maps)};
+          "FFAT maps (preset " + s.transfer_preset + ") for " + std::to_string(mapped.size()) + " of " +
+              std::to_string(f.frequencies_hz.size()) + " modes (" + mode_list(mapped) + ")",
+          d.reason, seconds};
+}
+
+std::vector<int> mapped_modes(const ObjectFacts& f, const PlannerSettings& s) {
+  if (!f.impacts_known || f.from_artifacts) return {};
+  if (f.force_monopole) return {};
+  if (f.transfer == "ffat") {
+    std::vector<int> all;
+    for (int i = 0; i < int(f.frequencies_hz.size()); ++i)
+      if (f.frequencies_hz[size_t(i)] >= f.band_lo_hz) all.push_back(i);
+    return all;
+  }
+  if (f.transfer != "auto") return {};
+  return select_maps(f, s).modes;
 }
 
 PlanStep plan_synthesis(const SynthesisFacts& f, const PlannerSettings& s) {

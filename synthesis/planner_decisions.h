@@ -10,9 +10,11 @@
 // A returned PlanStep's action is "compute" for an artifact the plan would compute: the pipeline,
 // which knows what the cache holds, makes it "cached" (and 0 s).
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "acoustics/transfer_cost.h"
 #include "synthesis/planner.h"
 
 namespace shellsound {
@@ -42,9 +44,18 @@ struct ObjectFacts {
   // Known once the modes exist.
   bool modes_known = false;
   std::vector<double> frequencies_hz;  // of every mode computed, ascending
-  // The seconds the FFAT maps of these modes (indices into frequencies_hz) take, by the
-  // transfer's cost model (acoustics/transfer_cost.h); empty: estimate_map_seconds per mode.
-  std::function<double(const std::vector<int>& modes)> transfer_seconds;
+  // The fallback's estimate of each mode's radiation damping and the mode's other damping
+  // (material, measured T60s), 1/s; the share of its energy that leaves as sound is their ratio
+  // d_rad / (d_rad + d_material).
+  std::vector<double> estimated_radiation_damping, material_damping;
+  // The transfer's cost model (acoustics/transfer_cost.h) for the maps of these modes, transferred
+  // as a model of their own (as the pipeline does): a screen's air mesh follows the structural
+  // wavelengths of the modes it carries, so a subset may cost far less than its share of the whole.
+  std::function<acoustics::TransferCost(const std::vector<int>& modes)> transfer_cost;
+  // select_maps's result, when the pipeline has made it already (it is made once per object).
+  std::shared_ptr<const struct MapSelection> selection;
+  double memory_bytes = 0;       // what a transfer may use (80 % of the available memory; 0: unknown)
+  double transfer_budget_s = -1; // effects.transfer_budget; < 0: PlannerSettings::transfer_budget_s
   // Known once the modes and every impact (a drop's too) are: the decisions are then final.
   bool impacts_known = false;
   std::vector<double> mode_energies;   // impulse energy ½ Σ_impacts (J_i S(ω_i))² of each mode
@@ -69,10 +80,29 @@ std::string mode_cap_warning(const ObjectFacts& facts, const PlannerSettings& se
 // The modes the object has, or before they exist the most it will have (the cap).
 int expected_modes(const ObjectFacts& facts, const PlannerSettings& settings);
 
-// The modes that get FFAT maps: those whose impulse energy is within settings.excitation_db of
-// the most excited mode's and that lie in the band (not below band_lo_hz). Listener-independent.
-// Empty until impacts_known.
-std::vector<int> excited_modes(const ObjectFacts& facts, const PlannerSettings& settings);
+// The sound energy each mode is estimated to radiate, listener-independent: its impulse energy
+// times d_rad / (d_rad + d_material), with the fallback's d_rad (acoustics/radiation_estimate.h).
+// Modes below band_lo_hz radiate nothing that is heard: 0. Empty until impacts_known.
+std::vector<double> estimated_radiated_energy(const ObjectFacts& facts);
+
+// The modes "auto" maps: degenerate multiplets (frequencies within 1e-3) ranked by their estimated
+// radiated energy, each taken when the maps chosen so far plus it, priced by facts.transfer_cost
+// times settings.transfer_cost_margin, stay within the budget, and skipped when an air mesh would
+// not fit in memory. A multiplet in a band already bought costs its GMRES solves only, so the
+// budget fills bands before it opens new ones when they carry comparable energy. The search stops
+// once what is left untried carries under 0.5 % of the energy, or after `selection_evaluations`
+// prices (each a cost-model run, 0.3-1.5 s on the 20k-triangle can). Empty until impacts_known
+// (and with a budget of 0).
+struct MapSelection {
+  std::vector<int> modes;          // ascending
+  double seconds = 0;              // the cost model's estimate for them (before the margin)
+  double energy_share = 0;         // of the estimated radiated energy, 0..1
+  double budget_s = 0;
+  double peak_bytes = 0;           // the cost model's peak memory for them
+  int multiplets = 0, multiplets_over_memory = 0, evaluations = 0;
+};
+MapSelection select_maps(const ObjectFacts& facts, const PlannerSettings& settings);
+double transfer_budget(const ObjectFacts& facts, const PlannerSettings& settings);
 
 // Nonlinearity: "on", "off", or under "auto" on when the estimated peak deflection over thickness
 // reaches settings.nonlinear_threshold (shells; solids are linear). Before impacts_known, only
@@ -100,13 +130,17 @@ NonlinearPlan plan_nonlinear(const ObjectFacts& facts, const NonlinearDecision& 
 // cubature, the modes above stay linear.
 int coupled_modes(const ObjectFacts& facts, const PlannerSettings& settings);
 
-// The transfer model ("ffat", "monopole", "volume_monopole"): as asked, or under "auto" FFAT maps
-// for closed objects whose maps are estimated within settings.transfer_budget_s, else monopole.
+// The transfer model ("ffat": maps for the modes in `mapped`, the estimate for the others;
+// "estimate"; "monopole"; "volume_monopole"): as asked, or under "auto" "ffat" with the maps the
+// budget buys (select_maps), for open shells and closed objects alike.
 struct TransferDecision {
   std::string model;
   std::string reason;
 };
 TransferDecision decide_transfer(const ObjectFacts& facts, const PlannerSettings& settings);
+// The modes that get FFAT maps: under "auto" select_maps's, under "ffat" every mode in the band,
+// none otherwise (and none until impacts_known; v1 objects name their maps).
+std::vector<int> mapped_modes(const ObjectFacts& facts, const PlannerSettings& settings);
 // The plan's "transfer" line.
 PlanStep plan_transfer(const ObjectFacts& facts, const TransferDecision& decision, const PlannerSettings& settings);
 

@@ -164,9 +164,15 @@ SceneMesh parse_mesh(const Node& n, const std::string& directory) {
 
 ObjectEffects parse_effects(const Node& n, int sample_rate) {
   ObjectEffects e;
-  n.require_object({"nonlinear", "transfer", "band", "max_modes"}, {});
+  n.require_object({"nonlinear", "transfer", "transfer_budget", "band", "max_modes"}, {});
   if (n.has("nonlinear")) e.nonlinear = one_of(n.at("nonlinear"), {"on", "off", "auto"});
-  if (n.has("transfer")) e.transfer = one_of(n.at("transfer"), {"ffat", "monopole", "volume_monopole", "auto"});
+  if (n.has("transfer")) e.transfer = one_of(n.at("transfer"), {"ffat", "estimate", "monopole", "volume_monopole", "auto"});
+  if (n.has("transfer_budget")) {
+    e.transfer_budget = n.at("transfer_budget").number();
+    if (!(e.transfer_budget >= 0) || !std::isfinite(e.transfer_budget))
+      n.at("transfer_budget").fail("transfer_budget must be a finite number of seconds >= 0",
+                                   "give the seconds of FFAT maps the planner may spend (0: the estimate alone), or leave it out");
+  }
   if (n.has("band")) {
     const Node b = n.at("band");
     if (!b.value.is_array() || b.value.size() != 2) b.fail("expected [f_low, f_high] in Hz", "give two frequencies");

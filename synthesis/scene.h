@@ -41,7 +41,10 @@ struct ModeDampingOverride {
 
 struct ObjectEffects {
   std::string nonlinear = "auto";  // "on" | "off" | "auto" (planner: peak deflection over thickness)
-  std::string transfer = "auto";   // "ffat" | "monopole" | "volume_monopole" | "auto"
+  // "auto" (maps for the modes the budget buys, the estimate for the rest) | "ffat" (every mode
+  // mapped) | "estimate" (the fallback alone) | "monopole" | "volume_monopole"
+  std::string transfer = "auto";
+  double transfer_budget = -1;     // s of FFAT maps "auto" may spend; < 0: the planner's default
   double band_lo = 0, band_hi = 0; // Hz; band_hi 0: up to Nyquist (and the planner's mode cap)
   int max_modes = 0;               // 0: the planner's default cap
 };

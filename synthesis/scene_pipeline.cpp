@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <functional>
 
+#include "acoustics/complex_symmetric_solver.h"
+#include "acoustics/radiation_estimate.h"
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
 #include "acoustics/transfer_cost.h"
@@ -70,6 +72,8 @@ struct ObjectState : ObjectArtifacts {
   double modal_peak_over_thickness = 0;  // shells: the linear modal response's peak w/h
   NonlinearDecision nonlinear_decision;  // its reason and estimate (`nonlinear` may be forced on)
   std::string transfer_reason;
+  // The maps "auto" buys (select_maps), made once the modes and impacts are known.
+  std::shared_ptr<const MapSelection> selection;
 };
 
 json material_json(const Material& m) {
@@ -185,6 +189,7 @@ class Pipeline {
       o.maps->modes.resize(size_t(r));
       o.maps->radiation_damping.resize(size_t(r));
       o.mapped_model = o.model;
+      for (int i = 0; i < r; ++i) o.mapped.push_back(i);
     }
   }
 
@@ -228,6 +233,7 @@ class Pipeline {
     const BoundingSphere sphere = bounding_sphere(o.surface);
     o.center = sphere.center;
     o.bounding_radius = sphere.radius;
+    if (s.from_artifacts()) estimate_sound(o);  // its modes are loaded already
   }
 
   // Generated objects: the listener against the exact shape's sphere, before any meshing.
@@ -351,7 +357,21 @@ class Pipeline {
       o.model = std::make_shared<ModalModel>(read_modal_model(cache_.path("modes", o.modes_key, "modes.h5")));
     } catch (const std::exception&) {
       o.model.reset();  // unreadable: obtain_modes recomputes and replaces it
+      return;
     }
+    estimate_sound(o);
+  }
+
+  // Once the modes exist: every mode's calibrated sound estimate and its radiation damping
+  // (acoustics/radiation_estimate.h; the planner's ranking and synthesis's fallback), and for v2
+  // objects the transfer's cost over every mode (the planner prices subsets on it).
+  void estimate_sound(ObjectState& o) {
+    if (o.estimate && o.estimate->num_modes() == o.model->num_modes()) return;
+    const double t = wall_seconds();
+    acoustics::RadiationEstimateOptions ro;  // the air of synthesis (listener_transfer.h, AirProperties)
+    o.estimate = std::make_shared<acoustics::RadiationEstimate>(*o.model, o.center, ro);
+    o.estimate_damping = o.estimate->radiation_dampings();
+    spdlog::debug("{}: sound estimate of {} modes in {:.1f} s", o.spec->name, o.model->num_modes(), wall_seconds() - t);
   }
 
   // ---- the decisions (synthesis/planner_decisions.h) over what is known of the object so far ----
@@ -380,13 +400,21 @@ class Pipeline {
     if (o.model) {
       f.modes_known = true;
       for (int i = 0; i < o.model->num_modes(); ++i) f.frequencies_hz.push_back(o.model->frequency_hz(i));
-      // What the maps of some of these modes cost: the transfer's own cost model.
-      f.transfer_seconds = [model = o.model, preset = set_.transfer_preset](const std::vector<int>& modes) {
-        acoustics::TransferOptions options;
-        options.preset = acoustics::transfer_preset(preset);
-        return acoustics::estimate_transfer_cost(modes_subset(*model, modes), options).seconds;
-      };
+      if (!s.from_artifacts())
+        f.transfer_cost = [model = o.model, preset = set_.transfer_preset](const std::vector<int>& modes) {
+          acoustics::TransferOptions options;
+          options.preset = acoustics::transfer_preset(preset);
+          return acoustics::estimate_transfer_cost(modes_subset(*model, modes), options);
+        };
+      f.selection = o.selection;
+      f.memory_bytes = 0.8 * acoustics::available_memory_bytes();
+      if (o.estimate) f.estimated_radiation_damping.assign(o.estimate_damping.data(), o.estimate_damping.data() + o.estimate_damping.size());
+      const Eigen::VectorXd d = modal_damping(*o.model, nullptr, false);
+      f.material_damping.assign(d.data(), d.data() + d.size());
+      for (const auto& ov : s.damping)
+        if (ov.mode < int(f.material_damping.size())) f.material_damping[size_t(ov.mode)] = 2 * std::log(1000.0) / ov.t60;
     }
+    f.transfer_budget_s = s.effects.transfer_budget;
     if (o.impacts_known) {
       f.impacts_known = true;
       f.mode_energies = o.mode_energies;
@@ -465,6 +493,7 @@ class Pipeline {
              "raise effects.band's top or the sample rate, or check the object's size, units and material");
       fail(o.where, "object '" + s.name + "': " + e.problem(), e.fix());
     }
+    estimate_sound(o);
     const std::string cap_warning = mode_cap_warning(facts_of(o), set_);
     if (!cap_warning.empty()) result_.warnings.push_back(cap_warning);
   }
@@ -532,8 +561,14 @@ class Pipeline {
     if (o.shell && !o.spec->from_artifacts())
       o.modal_peak_over_thickness = linear_peak_deflection(m, o.strikes) / m.material.thickness;
     o.impacts_known = true;
+    if (!o.selection) {
+      const double t = wall_seconds();
+      o.selection = std::make_shared<const MapSelection>(select_maps(facts_of(o), set_));
+      spdlog::debug("{}: map selection in {:.1f} s ({} cost-model runs)", o.spec->name, wall_seconds() - t,
+                    o.selection->evaluations);
+    }
     const ObjectFacts f = facts_of(o);
-    o.mapped = excited_modes(f, set_);
+    if (!o.spec->from_artifacts()) o.mapped = mapped_modes(f, set_);  // v1 objects: the maps they name
     apply(o, decide_nonlinear(f, set_));
   }
 
@@ -620,6 +655,19 @@ class Pipeline {
       sum.nonlinear_reason = o.nonlinear_decision.reason;
       sum.peak_deflection_over_thickness = o.nonlinear_decision.peak_deflection_over_thickness;
       sum.band_top_hz = o.band_top;
+      // The shares of the estimated radiated energy the maps and the estimate carry.
+      const ObjectFacts f = facts_of(o);
+      const std::vector<double> radiated = estimated_radiated_energy(f);
+      double total = 0, mapped = 0;
+      for (double e : radiated) total += e;
+      for (int i : o.mapped)
+        if (i < int(radiated.size())) mapped += radiated[size_t(i)];
+      if (o.transfer == "ffat" && o.maps) {
+        sum.mapped_modes = o.mapped;
+        sum.mapped_energy_share = total > 0 ? mapped / total : 0;
+        if (o.selection && f.transfer == "auto") sum.maps_estimated_seconds = o.selection->seconds;
+      }
+      if ((o.transfer == "ffat" || o.transfer == "estimate") && o.estimate) sum.estimate_energy_share = 1 - sum.mapped_energy_share;
       rendered.push_back(&o);
       summaries.push_back(sum);
     }

@@ -29,6 +29,14 @@ struct ObjectSummary {
   bool nonlinear = false;
   int modes = 0, modes_mapped = 0, modes_silent = 0, derivative_coordinates = 0, substeps = 1, impacts = 0;
   double peak_deflection_over_thickness = 0, band_top_hz = 0;
+  // Of the estimated radiated energy (planner_decisions.h, estimated_radiated_energy): the share
+  // the mapped modes carry and the share left to the estimate; the maps' estimated cost.
+  double mapped_energy_share = 0, estimate_energy_share = 0, maps_estimated_seconds = 0;
+  std::vector<int> mapped_modes;
+  double peak_pascal = 0;  // the object's own sound, the largest over the listeners (× gain)
+  // Per mode as synthesized: the impulse energy ½ Σ (J_i S(ω_i))², the radiation damping (the
+  // map's, else the estimate's; 0 under the monopole models) and the rest of the damping (1/s).
+  std::vector<double> mode_impulse_energy, mode_radiation_damping, mode_other_damping;
   std::vector<std::string> contacts;  // each impact's contact model
   double synthesis_seconds = 0;
 };

@@ -19,42 +19,73 @@ namespace {
 std::vector<std::vector<double>> object_channels(const Scene& scene, const ObjectArtifacts& o, ObjectSummary* sum) {
   const int n = scene.num_samples();
   const size_t L = scene.listeners.size();
-  const ModalModel& full = *o.model;
-  const bool ffat = o.transfer == "ffat" && o.maps;
-  // The model synthesized: the mapped modes under FFAT (the others are below the excitation
-  // threshold), else every mode in the band.
-  const ModalModel& model = ffat ? *o.mapped_model : full;
-  std::vector<int> index;  // model mode -> full mode
-  if (ffat && !o.spec->from_artifacts()) index = o.mapped;
-  else for (int i = 0; i < model.num_modes(); ++i) index.push_back(i);
-  ObjectDynamicsOptions opt;
-  opt.transfer = parse_transfer_model(ffat ? "ffat" : (o.transfer == "ffat" ? "monopole" : o.transfer));
-  opt.sum = parse_listener_sum(scene.sum);
-  opt.radiation_damping = o.spec->radiation_damping && ffat;
+  const ModalModel& model = *o.model;  // every mode computed: the mapped ones and the others alike
+  const int r_all = model.num_modes();
+  // Under "ffat" each mode is heard through its map when it has one and through the calibrated
+  // estimate otherwise; "estimate" is the estimate alone; the monopole models are comparisons.
+  const bool ffat = o.transfer == "ffat";
+  const bool estimated = (ffat || o.transfer == "estimate") && o.estimate != nullptr;
+  std::vector<int> map_of(size_t(r_all), -1);  // mode -> its map in o.maps, -1 for none
+  if (ffat && o.maps)
+    for (size_t k = 0; k < o.mapped.size() && k < o.maps->modes.size(); ++k)
+      if (o.mapped[k] < r_all) map_of[size_t(o.mapped[k])] = int(k);
+  if (ffat && !estimated)
+    for (int i = 0; i < r_all; ++i)
+      if (map_of[size_t(i)] < 0)
+        throw std::logic_error("object_channels: mode " + std::to_string(i) + " has neither a map nor an estimate");
   const acoustics::FfatMaps* maps = ffat ? o.maps.get() : nullptr;
-  // c_i at a world-frame point for a body pose; modes below the band are not heard.
+  ObjectDynamicsOptions opt;
+  opt.transfer = parse_transfer_model(ffat ? "ffat" : (o.transfer == "estimate" ? "monopole" : o.transfer));
+  opt.sum = parse_listener_sum(scene.sum);
+  opt.radiation_damping = o.spec->radiation_damping && (ffat || estimated);
+  // c_i at a body-frame point; modes below the band are not heard.
   auto transfer_at = [&](const Eigen::Vector3d& x_body) {
-    Eigen::VectorXcd c = listener_transfer(model, maps, opt.transfer, opt.sum, x_body, opt.air);
-    for (int k = 0; k < model.num_modes(); ++k)
+    Eigen::VectorXcd c(r_all);
+    if (ffat || estimated) {
+      for (int i = 0; i < r_all; ++i) {
+        const int k = map_of[size_t(i)];
+        c[i] = k >= 0 ? maps->modes[size_t(k)].pressure(x_body - maps->center) : o.estimate->pressure(i, x_body);
+        if (opt.sum == ListenerSum::magnitude) c[i] = std::abs(c[i]);
+      }
+    } else {
+      c = listener_transfer(model, nullptr, opt.transfer, opt.sum, x_body, opt.air);
+    }
+    for (int k = 0; k < r_all; ++k)
       if (model.frequency_hz(k) < o.band_lo) c[k] = 0;
     return c;
   };
   ModalOscillators osc;
   osc.lambda = model.eigenvalues;
-  osc.damping = modal_damping(model, maps, opt.radiation_damping);
+  osc.damping = modal_damping(model, nullptr, false);
+  if (opt.radiation_damping)
+    for (int i = 0; i < r_all; ++i) {
+      const int k = map_of[size_t(i)];
+      osc.damping[i] += k >= 0 ? maps->radiation_damping.at(size_t(k)) : o.estimate_damping[i];
+    }
   osc.sample_rate = double(scene.sample_rate);
+  sum->mode_radiation_damping.assign(size_t(r_all), 0.0);
+  if (opt.radiation_damping)
+    for (int i = 0; i < r_all; ++i)
+      sum->mode_radiation_damping[size_t(i)] = map_of[size_t(i)] >= 0 ? maps->radiation_damping.at(size_t(map_of[size_t(i)]))
+                                                                     : o.estimate_damping[i];
   // Measured decay times replace the damping of their modes: d = 2 ln(1000) / T60.
   for (const auto& ov : o.spec->damping) {
-    if (ov.mode >= full.num_modes())
+    if (ov.mode >= r_all)
       throw InputError(scene.path + ": " + o.where + "/damping: mode " + std::to_string(ov.mode) + " is beyond the " +
-                           std::to_string(full.num_modes()) + " modes computed",
-                       "give a mode index below " + std::to_string(full.num_modes()));
-    for (size_t k = 0; k < index.size(); ++k)
-      if (index[k] == ov.mode) osc.damping[int(k)] = 2 * std::log(1000.0) / ov.t60;
+                           std::to_string(r_all) + " modes computed",
+                       "give a mode index below " + std::to_string(r_all));
+    osc.damping[ov.mode] = 2 * std::log(1000.0) / ov.t60;
+    sum->mode_radiation_damping[size_t(ov.mode)] = 0;  // a measured decay is all of it
   }
+  sum->mode_other_damping.resize(size_t(r_all));
+  for (int i = 0; i < r_all; ++i) sum->mode_other_damping[size_t(i)] = osc.damping[i] - sum->mode_radiation_damping[size_t(i)];
   const std::vector<ModalImpulse> impulses = modal_impulses(o.strikes, model);
+  sum->mode_impulse_energy.assign(size_t(r_all), 0.0);
+  for (const auto& imp : impulses)
+    for (int i = 0; i < r_all; ++i) sum->mode_impulse_energy[size_t(i)] += 0.5 * imp.modal[i] * imp.modal[i];
   sum->modes = model.num_modes();
-  sum->modes_mapped = ffat ? model.num_modes() : 0;
+  sum->modes_mapped = 0;
+  for (const int k : map_of) sum->modes_mapped += k >= 0;
   sum->modes_silent = 0;
   for (const auto& w : modes_that_cannot_ring(osc)) sum->modes_silent += !w.empty();
   std::vector<std::vector<double>> channels;
@@ -109,7 +140,7 @@ std::vector<std::vector<double>> object_channels(const Scene& scene, const Objec
   // Nonlinear: the rule's r modes coupled through the cubature (integrated once for all
   // listeners); the modes above r stay linear.
   const int r = o.nonlinear_modes, rest = model.num_modes() - r;
-  ModalModel low = full;
+  ModalModel low = model;
   truncate_modes(low, r);
   ObjectDynamics dn;
   dn.oscillators.lambda = osc.lambda.head(r);
@@ -159,7 +190,10 @@ void render_scene(const Scene& scene, const std::vector<const ObjectArtifacts*>&
     const double t0 = wall_seconds();
     const std::vector<std::vector<double>> p = object_channels(scene, o, &sum);
     for (size_t k = 0; k < scene.listeners.size(); ++k)
-      for (int s = 0; s < n; ++s) result.channels[k][size_t(s)] += scene.gain * p[k][size_t(s)];
+      for (int s = 0; s < n; ++s) {
+        result.channels[k][size_t(s)] += scene.gain * p[k][size_t(s)];
+        sum.peak_pascal = std::max(sum.peak_pascal, std::abs(scene.gain * p[k][size_t(s)]));
+      }
     sum.synthesis_seconds = wall_seconds() - t0;
     result.objects.push_back(sum);
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "acoustics/ffat_map.h"
+#include "acoustics/radiation_estimate.h"
 #include "modal/modal_model.h"
 #include "synthesis/drop_simulation.h"
 #include "synthesis/nonlinear/reduced_forces.h"
@@ -28,10 +29,16 @@ struct ObjectArtifacts {
   std::vector<ObjectStrike> strikes;   // its impacts, in time order
   std::optional<DropResult> drop;      // when the scene drops it: its poses move the listeners in its frame
   bool nonlinear = false;              // planner_decisions.h: decide_nonlinear
-  std::string transfer;                // "ffat" | "monopole" | "volume_monopole" (decide_transfer)
-  std::vector<int> mapped;             // modes that get FFAT maps
-  std::shared_ptr<acoustics::FfatMaps> maps;   // for `mapped` (or, v1, for all modes)
+  // "ffat" (maps for `mapped`, the estimate for the other modes) | "estimate" | "monopole" |
+  // "volume_monopole" (decide_transfer)
+  std::string transfer;
+  std::vector<int> mapped;             // modes that get FFAT maps, ascending (v1: all, when it names maps)
+  std::shared_ptr<acoustics::FfatMaps> maps;   // maps->modes[k] belongs to mode mapped[k]
   std::shared_ptr<ModalModel> mapped_model;    // the model the maps belong to
+  // The calibrated estimate of every mode's sound (acoustics/radiation_estimate.h) and its
+  // radiation dampings: the transfer of the modes without a map.
+  std::shared_ptr<const acoustics::RadiationEstimate> estimate;
+  Eigen::VectorXd estimate_damping;
   std::shared_ptr<CubatureRule> cubature;
   int nonlinear_modes = 0;             // r: the modes the cubature couples
 };

@@ -49,6 +49,9 @@ json result_json(const SceneResult& r) {
                        {"modes", o.modes}, {"modes_mapped", o.modes_mapped}, {"modes_silent", o.modes_silent},
                        {"derivative_coordinates", o.derivative_coordinates}, {"substeps", o.substeps},
                        {"impacts", o.impacts}, {"contacts", o.contacts}, {"band_top_hz", o.band_top_hz},
+                       {"mapped_modes", o.mapped_modes}, {"mapped_energy_share", o.mapped_energy_share},
+                       {"estimate_energy_share", o.estimate_energy_share},
+                       {"maps_estimated_seconds", o.maps_estimated_seconds}, {"peak_pascal", o.peak_pascal},
                        {"synthesis_seconds", o.synthesis_seconds}});
   int hits = 0;
   for (const auto& e : r.cache) hits += e.hit;
@@ -137,11 +140,30 @@ SynthOutput run_synth(const std::string& scene_path, const std::string& out_wav,
   json report = {{"scene", scene_path}, {"gain", scene.gain}, {"variants", json::array()}};
   std::string md = "# shellsound synth " + scene_path + "\n\n";
   if (scene.gain != 1.0) md += "Output gain: " + std::to_string(scene.gain) + " (samples are pascals × gain).\n\n";
+  // The spectrogram marks the scene's impacts and the drops' release times (a drop's contacts
+  // follow its release by the fall time).
+  std::vector<std::pair<double, std::string>> events;
+  int scene_impacts = 0;
+  for (const auto& i : scene.impacts)
+    events.emplace_back(i.time, (i.source == "scene" ? "impact " + std::to_string(++scene_impacts) : i.source) + " (" +
+                                    i.object + ")");
+  for (size_t j = 0; j < scene.drops.size(); ++j)
+    events.emplace_back(scene.drops[j].time,
+                        "drop " + std::to_string(j + 1) + " (" + scene.drops[j].object + ") release");
   for (const auto& v : out.variants) {
     const std::string png = stem_of(v.wav) + ".png";
     double fmax = 0.5 * scene.sample_rate;
     for (const auto& o : v.result.objects) fmax = std::min(fmax, std::max(2000.0, 1.25 * o.band_top_hz));
-    write_spectrogram_png(compute_spectrogram(v.result.channels.at(0), scene.sample_rate), png, fmax);
+    std::vector<Spectrogram> panels;
+    std::vector<std::string> titles;
+    for (size_t c = 0; c < v.result.channels.size(); ++c) {
+      // A hop giving about as many frames as the figure's 1000 columns (64 to 512 samples), so
+      // that a short sound is not drawn as a few wide blocks.
+      const int hop = std::clamp(int(v.result.channels[c].size() / 1000), 64, 512);
+      panels.push_back(compute_spectrogram(v.result.channels[c], scene.sample_rate, 2048, hop));
+      titles.push_back("listener " + std::to_string(c + 1));
+    }
+    write_spectrogram_figure(panels, titles, events, png, fmax);
     out.files.push_back(png);
     json j = result_json(v.result);
     j["name"] = v.name, j["wav"] = v.wav, j["spectrogram"] = png;
@@ -149,7 +171,10 @@ SynthOutput run_synth(const std::string& scene_path, const std::string& out_wav,
     md += result_markdown(v.name + " (" + std::filesystem::path(v.wav).filename().string() + ")", v.result) + "\n";
     char caption[300];
     std::snprintf(caption, sizeof caption, "%s: %.3g s, %zu channel(s), peak %.4g Pa%s", v.name.c_str(), v.result.audio_seconds,
-                  v.result.channels.size(), v.result.peak_pascal, v.result.channels.size() > 1 ? " (spectrogram: channel 1)" : "");
+                  v.result.channels.size(), v.result.peak_pascal,
+                  events.empty()        ? ""
+                  : scene.drops.empty() ? "; cyan lines: the impacts"
+                                        : "; cyan lines: the impacts and the drops' releases");
     entries.push_back({v.name, v.wav, png, caption});
   }
   write_text_atomically(stem + ".report.json", report.dump(2) + "\n");
@@ -223,6 +248,16 @@ std::string describe(const SceneResult& r) {
                   o.modes_silent, o.modes_mapped, o.impacts, o.peak_deflection_over_thickness, o.synthesis_seconds);
     s += line;
     s += "             nonlinear: " + o.nonlinear_reason + "\n             transfer: " + o.transfer_reason + "\n";
+    if (o.transfer == "ffat" || o.transfer == "estimate") {
+      std::snprintf(line, sizeof line,
+                    "             sound: %d mode(s) through maps, %.1f %% of the estimated radiated energy; %.1f %% through the "
+                    "calibrated estimate (its level error: docs/performance.md, \"The fallback against the maps\"); peak %.3g Pa\n",
+                    o.modes_mapped, 100 * o.mapped_energy_share, 100 * o.estimate_energy_share, o.peak_pascal);
+      s += line;
+    } else {
+      std::snprintf(line, sizeof line, "             sound: peak %.3g Pa\n", o.peak_pascal);
+      s += line;
+    }
     if (o.nonlinear) {
       std::snprintf(line, sizeof line, "             %d modal-derivative coordinates, %d sub-step(s)/sample\n",
                     o.derivative_coordinates, o.substeps);

@@ -3,6 +3,7 @@
 // plan's lines as `shellsound plan` prints them (docs/scene-format.md, "What the planner decides").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -95,18 +96,99 @@ TEST(PlannerDecisions, TheCapWarnsOnlyWhenItEndsTheModes) {
             "can: the mode cap (12) ends the modes at 1200 Hz, below the band's top 8000 Hz (raise effects.max_modes for more)");
 }
 
-TEST(PlannerDecisions, MapsOnlyForModesWithinTheExcitationCutAndInTheBand) {
+TEST(PlannerDecisions, RadiatedEnergyIsImpulseEnergyTimesTheShareThatLeavesAsSound) {
+  ObjectFacts f = known(shell_facts(), {1.0, 2.0, 4.0, 0.0});
+  f.estimated_radiation_damping = {1.0, 3.0, 0.0, 5.0};
+  f.material_damping = {1.0, 1.0, 2.0, 5.0};
+  std::vector<double> e = estimated_radiated_energy(f);
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_DOUBLE_EQ(e[0], 0.5);   // half of it radiates
+  EXPECT_DOUBLE_EQ(e[1], 1.5);   // three quarters
+  EXPECT_DOUBLE_EQ(e[2], 0.0);   // none radiates
+  EXPECT_DOUBLE_EQ(e[3], 0.0);   // not struck
+  f.band_lo_hz = 150;            // mode 0 (100 Hz) is below the band: not heard
+  EXPECT_DOUBLE_EQ(estimated_radiated_energy(f)[0], 0.0);
+  f.impacts_known = false;
+  EXPECT_TRUE(estimated_radiated_energy(f).empty());
+}
+
+namespace {
+
+// Facts for select_maps: modes at 100, 200, ... Hz (pairs where `pairs` says), every mode's
+// energy radiating fully, and a cost model of 10 s per air mesh (one per 1000 Hz) plus 1 s per
+// mode, 1 GB per mesh and mode.
+ObjectFacts selection_facts(const std::vector<double>& radiated, std::vector<double> hz = {}) {
+  ObjectFacts f = known(shell_facts(), radiated);
+  if (!hz.empty()) f.frequencies_hz = hz;
+  f.estimated_radiation_damping.assign(radiated.size(), 1.0);
+  f.material_damping.assign(radiated.size(), 0.0);
+  f.transfer_cost = [hz = f.frequencies_hz](const std::vector<int>& modes) {
+    acoustics::TransferCost c;
+    std::vector<int> meshes;
+    for (int i : modes) {
+      const int m = int(hz[size_t(i)] / 1000);
+      if (std::find(meshes.begin(), meshes.end(), m) == meshes.end()) meshes.push_back(m);
+    }
+    c.seconds = 10.0 * double(meshes.size()) + double(modes.size());
+    c.peak_bytes = 1e9 * double(modes.size());
+    return c;
+  };
+  return f;
+}
+
+}  // namespace
+
+TEST(PlannerDecisions, MapsGoToTheStrongestRadiatorsWithinTheBudgetWithTheCostModelsMargin) {
   PlannerSettings s;
-  s.excitation_db = -60;  // energies down to 1e-6 of the strongest
-  ObjectFacts f = known(shell_facts(), {1.0, 1.01e-6, 0.99e-6, 0.5, 0.0});
-  EXPECT_EQ(excited_modes(f, s), (std::vector<int>{0, 1, 3}));
-  s.excitation_db = -20;  // down to 1e-2: mode 1 drops out
-  EXPECT_EQ(excited_modes(f, s), (std::vector<int>{0, 3}));
-  f.band_lo_hz = 150;  // mode 0 (100 Hz) is below the band: not heard, no map
-  EXPECT_EQ(excited_modes(f, s), (std::vector<int>{3}));
-  f.impacts_known = false;  // nothing is excited before the impacts are known
-  EXPECT_TRUE(excited_modes(f, s).empty());
-  EXPECT_TRUE(excited_modes(known(shell_facts(), {0.0, 0.0}), s).empty());  // nothing struck
+  s.transfer_cost_margin = 1.5;
+  // Modes 0..4 at 100..500 Hz (one mesh), mode 5 at 1500 Hz (a second mesh).
+  ObjectFacts f = selection_facts({1, 8, 0, 4, 2, 16}, {100, 200, 300, 400, 500, 1500});
+  f.transfer_budget_s = 1.5 * 12;  // one mesh and two modes
+  MapSelection sel = select_maps(f, s);
+  // The strongest, mode 5, alone costs 11 s; mode 1 beside it would open the second mesh (22 s).
+  EXPECT_EQ(sel.modes, (std::vector<int>{5}));
+  EXPECT_DOUBLE_EQ(sel.seconds, 11);
+  EXPECT_NEAR(sel.energy_share, 16.0 / 31, 1e-12);
+  f.transfer_budget_s = 1.5 * 24;  // both meshes, four modes: the four strongest
+  sel = select_maps(f, s);
+  EXPECT_EQ(sel.modes, (std::vector<int>{1, 3, 4, 5}));
+  EXPECT_NEAR(sel.energy_share, 30.0 / 31, 1e-12);
+  EXPECT_DOUBLE_EQ(sel.seconds, 24);
+  EXPECT_EQ(plan_transfer(f, decide_transfer(f, s), s).detail, "FFAT maps (preset draft) for 4 of 6 modes (modes 1, 3-5)");
+  // The radiated energy ranks, not the impulse energy: mode 5 radiates nothing.
+  f.estimated_radiation_damping[5] = 0;
+  f.transfer_budget_s = 1.5 * 12;
+  EXPECT_EQ(select_maps(f, s).modes, (std::vector<int>{1, 3}));
+  // A budget of 0 buys nothing, and one below the cheapest multiplet is no error.
+  f.transfer_budget_s = 0;
+  EXPECT_TRUE(select_maps(f, s).modes.empty());
+  f.transfer_budget_s = 1.5 * 10.5;
+  sel = select_maps(f, s);
+  EXPECT_TRUE(sel.modes.empty());
+  EXPECT_EQ(sel.energy_share, 0);
+  // A mesh that would not fit in memory is never started.
+  f.transfer_budget_s = 1e6;
+  f.memory_bytes = 2.5e9;  // two modes' worth
+  sel = select_maps(f, s);
+  EXPECT_EQ(sel.modes.size(), 2u);
+  EXPECT_GT(sel.multiplets_over_memory, 0);
+  EXPECT_LE(sel.peak_bytes, 2.5e9);
+}
+
+TEST(PlannerDecisions, DegenerateMultipletsAreMappedWholeAndTheSearchEndsOnNegligibleModes) {
+  PlannerSettings s;
+  s.transfer_cost_margin = 1;
+  // A pair at 200 Hz (1e-4 apart) and single modes.
+  ObjectFacts f = selection_facts({1, 5, 5, 2, 1e-5}, {100, 200, 200.02, 300, 400});
+  f.transfer_budget_s = 10 + 2;  // the pair, or two singles
+  EXPECT_EQ(select_maps(f, s).modes, (std::vector<int>{1, 2}));
+  f.transfer_budget_s = 10 + 1;  // never half a pair
+  EXPECT_EQ(select_maps(f, s).modes, (std::vector<int>{3}));
+  // Mode 4 carries under 0.5 % of the energy: the search ends before it.
+  f.transfer_budget_s = 1e6;
+  const MapSelection sel = select_maps(f, s);
+  EXPECT_EQ(sel.modes, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_LE(sel.evaluations, 4 + 3 + 2 + 1);
 }
 
 TEST(PlannerDecisions, AutoTurnsNonlinearOnAtTheThresholdOfTheModalPeak) {
@@ -243,48 +325,54 @@ TEST(PlannerDecisions, TheCubatureCouplesTheFirstModesPlusTheDerivatives) {
   EXPECT_EQ(p.step.estimated_seconds, 0);
 }
 
-TEST(PlannerDecisions, AutoTransferMapsClosedObjectsWithinTheBudgetOnly) {
+TEST(PlannerDecisions, AutoTransferMapsOpenShellsAndClosedObjectsAlikeAndSaysWhatTheMapsCarry) {
   PlannerSettings s;
-  s.transfer_budget_s = 900;  // closed objects' maps: 30 s per mode
-  ObjectFacts f = shell_facts(true);
-  f.modes_known = true;
-  f.frequencies_hz = ladder(30);  // 900 s: not over the budget
-  TransferDecision d = decide_transfer(f, s);
-  EXPECT_EQ(d.model, "ffat");
-  EXPECT_EQ(d.reason, "auto: a closed object, maps estimated at 900 s");
-  f.frequencies_hz = ladder(31);  // 930 s
-  d = decide_transfer(f, s);
-  EXPECT_EQ(d.model, "monopole");
-  EXPECT_EQ(d.reason, "auto: maps estimated at 930 s, over the 900 s budget (the monopole model's level is one arbitrary constant)");
-  // Only the excited modes count once the impacts are known: 3 of the 31.
-  std::vector<double> energies(31, 0.0);
-  energies[0] = 1, energies[4] = 0.5, energies[9] = 0.1;
-  EXPECT_EQ(decide_transfer(known(f, energies), s).reason, "auto: a closed object, maps estimated at 90 s");
-  // Before the modes, the cap counts.
-  ObjectFacts g = shell_facts(true);
-  g.max_modes = 31;
-  EXPECT_EQ(decide_transfer(g, s).model, "monopole");
-  g.max_modes = 12;
-  EXPECT_EQ(decide_transfer(g, s).reason, "auto: a closed object, maps estimated at 360 s");
+  s.transfer_cost_margin = 1;
+  for (const bool closed : {false, true}) {
+    ObjectFacts f = shell_facts(closed);
+    TransferDecision d = decide_transfer(f, s);  // before the modes: chosen later
+    EXPECT_EQ(d.model, "ffat");
+    EXPECT_NE(d.reason.find("chosen once the modes and impacts are known"), std::string::npos) << d.reason;
+    ObjectFacts g = selection_facts({1, 3});
+    g.closed = closed;
+    g.transfer_budget_s = 11;
+    d = decide_transfer(g, s);
+    EXPECT_EQ(d.model, "ffat");
+    EXPECT_EQ(d.reason, "auto: maps for 1 modes carrying 75.0 % of the estimated radiated energy, estimated at 11 s (budget 11 s, "
+                        "margin 1); the other modes through the calibrated estimate");
+    PlanStep step = plan_transfer(g, d, s);
+    EXPECT_EQ(step.action, "compute");
+    EXPECT_EQ(step.detail, "FFAT maps (preset draft) for 1 of 2 modes (mode 1)");
+    EXPECT_DOUBLE_EQ(step.estimated_seconds, 11);
+    g.transfer_budget_s = 0;
+    d = decide_transfer(g, s);
+    EXPECT_EQ(d.reason, "auto: a transfer budget of 0 s: every mode through the calibrated estimate (no maps)");
+    step = plan_transfer(g, d, s);
+    EXPECT_EQ(step.action, "skip");
+    EXPECT_EQ(step.detail, "the calibrated estimate for every mode");
+  }
 }
 
-TEST(PlannerDecisions, AutoTransferUsesTheMonopoleForOpenShellsAndRequestsOverrideAuto) {
+TEST(PlannerDecisions, RequestsOverrideAutoAndFfatMapsEveryModeInTheBand) {
   const PlannerSettings s;
-  ObjectFacts f = shell_facts(false);
-  f.max_modes = 1;  // even one map
-  TransferDecision d = decide_transfer(f, s);
-  EXPECT_EQ(d.model, "monopole");
-  EXPECT_EQ(d.reason.rfind("auto: an open shell's FFAT maps (a two-sided screen, validated on the oscillating disk)", 0), 0u);
+  ObjectFacts f = selection_facts({1, 0, 3});
   f.transfer = "ffat";
-  d = decide_transfer(f, s);
+  f.band_lo_hz = 150;
+  TransferDecision d = decide_transfer(f, s);
   EXPECT_EQ(d.model, "ffat");
-  EXPECT_EQ(d.reason, "effects.transfer is \"ffat\"");
+  EXPECT_EQ(d.reason, "effects.transfer is \"ffat\": every mode in the band mapped");
+  EXPECT_EQ(mapped_modes(f, s), (std::vector<int>{1, 2}));  // mode 0 is below the band; mode 1 is mapped unstruck
+  EXPECT_EQ(plan_transfer(f, d, s).detail, "FFAT maps (preset draft) for 2 of 3 modes (modes 1-2)");
+  f.transfer = "estimate";
+  EXPECT_EQ(decide_transfer(f, s).model, "estimate");
+  EXPECT_TRUE(mapped_modes(f, s).empty());
   f.transfer = "volume_monopole";
   EXPECT_EQ(decide_transfer(f, s).model, "volume_monopole");
   f.force_monopole = true;  // --compare
   d = decide_transfer(f, s);
   EXPECT_EQ(d.model, "monopole");
   EXPECT_EQ(d.reason, "--compare variant: monopole");
+  EXPECT_TRUE(mapped_modes(f, s).empty());
   // v1 objects: the model they name, or FFAT when they name maps.
   ObjectFacts v1 = shell_facts(true);
   v1.from_artifacts = true, v1.artifacts_ffat = "can.ffat.h5";
@@ -296,28 +384,11 @@ TEST(PlannerDecisions, AutoTransferUsesTheMonopoleForOpenShellsAndRequestsOverri
   EXPECT_EQ(decide_transfer(v1, s).model, "monopole");
   v1.artifacts_transfer = "volume_monopole";
   EXPECT_EQ(decide_transfer(v1, s).model, "volume_monopole");
-}
-
-TEST(PlannerDecisions, TransferPlanLineCountsTheMaps) {
-  const PlannerSettings s;
-  ObjectFacts f = shell_facts(true);
-  f.transfer = "ffat", f.max_modes = 12;
-  PlanStep step = plan_transfer(f, decide_transfer(f, s), s);
-  EXPECT_EQ(step.action, "compute");
-  EXPECT_EQ(step.detail, "FFAT maps (preset draft) for 12 modes at most (the modes excited within 60 dB of the strongest: "
-                         "decided once the modes exist)");
-  EXPECT_DOUBLE_EQ(step.estimated_seconds, 12 * estimate_map_seconds(true));
-  std::vector<double> energies(12, 0.0);
-  energies[0] = 1, energies[1] = 1e-3;
-  f = known(f, energies);
-  step = plan_transfer(f, decide_transfer(f, s), s);
-  EXPECT_EQ(step.detail, "FFAT maps (preset draft) for 2 modes");
-  EXPECT_DOUBLE_EQ(step.estimated_seconds, 2 * estimate_map_seconds(true));
-  f.transfer = "monopole";
-  step = plan_transfer(f, decide_transfer(f, s), s);
+  ObjectFacts m = selection_facts({1});
+  m.transfer = "monopole";
+  const PlanStep step = plan_transfer(m, decide_transfer(m, s), s);
   EXPECT_EQ(step.action, "skip");
   EXPECT_EQ(step.detail, "monopole model");
-  EXPECT_EQ(step.estimated_seconds, 0);
 }
 
 TEST(PlannerDecisions, SynthesisLineAddsTheNonlinearObjectsCost) {

@@ -1,4 +1,5 @@
-// Spectrograms (levels, decay slope, the PNG) and the self-contained report page, played by a
+// Spectrograms (levels, decay slope, the bare PNG, the figure's layout, axes, colour bar, panels
+// and event markers) and the self-contained report page (its Markdown as HTML), played by a
 // headless Chromium to check that every embedded WAV actually loads in a browser.
 #include <gtest/gtest.h>
 #include <png.h>
@@ -175,6 +176,206 @@ TEST(Spectrogram, UnwritablePathThrowsAndLeavesNothing) {
   EXPECT_THROW(compute_spectrogram({1.0}, kRate, 2047), InputError);
 }
 
+// ---- spectrogram figure --------------------------------------------------------------------
+
+using Events = std::vector<std::pair<double, std::string>>;
+
+bool is(const unsigned char* p, int r, int g, int b) { return p[0] == r && p[1] == g && p[2] == b; }
+bool is_axis(const unsigned char* p) { return is(p, 0x33, 0x33, 0x33); }  // the header's axis grey
+bool is_ink(const unsigned char* p) { return is(p, 0x22, 0x22, 0x22); }   // text
+bool is_event(const unsigned char* p) { return is(p, 0x00, 0xE6, 0xFF); }
+
+// Width and height from the IHDR chunk (bytes 16-23, big-endian), read as bytes, not by libpng.
+std::pair<long, long> png_header_size(const std::string& path) {
+  const std::string bytes = slurp(path);
+  if (bytes.size() < 24 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || bytes.compare(12, 4, "IHDR") != 0)
+    return {-1, -1};
+  auto be32 = [&](size_t at) {
+    long v = 0;
+    for (size_t i = 0; i < 4; ++i) v = v << 8 | long((unsigned char)bytes[at + i]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
+TEST(SpectrogramFigure, SizeMatchesTheLayoutForOneAndTwoPanels) {
+  TempDir dir;
+  const Spectrogram a = compute_spectrogram(decaying_tone(1.0, 1000, 3), kRate);
+  const Spectrogram b = compute_spectrogram(decaying_tone(1.0, 2000, 3), kRate);
+  const Events events = {{0.2, "impact 1 (plate)"}};
+  const SpectrogramFigureLayout one = spectrogram_figure_layout({a}, events, 600, 200);
+  const SpectrogramFigureLayout two = spectrogram_figure_layout({a, b}, events, 600, 200);
+  write_spectrogram_figure({a}, {"listener 1"}, events, dir / "one.png", 8000, 80, 600, 200);
+  write_spectrogram_figure({a, b}, {"listener 1", "listener 2"}, events, dir / "two.png", 8000, 80, 600, 200);
+  EXPECT_EQ(png_header_size(dir / "one.png"), std::make_pair(long(one.width), long(one.height)));
+  EXPECT_EQ(png_header_size(dir / "two.png"), std::make_pair(long(two.width), long(two.height)));
+
+  // The layout itself: panels stack with one fixed pitch and share the width; the plot, its
+  // frame and the colour bar lie inside the image, the bar right of the plot.
+  ASSERT_EQ(one.plot_top.size(), 1u);
+  ASSERT_EQ(two.plot_top.size(), 2u);
+  EXPECT_EQ(two.width, one.width);
+  const int pitch = two.plot_top[1] - two.plot_top[0];
+  EXPECT_GT(pitch, 200);
+  EXPECT_EQ(two.height - one.height, pitch);
+  EXPECT_EQ(one.plot_top[0], two.plot_top[0]);
+  EXPECT_EQ(one.plot_width, 600);
+  EXPECT_EQ(one.plot_height, 200);
+  EXPECT_GE(one.plot_left, 16 + 4 * 12);  // room for the axis title and 4-character frequency labels
+  EXPECT_GT(one.bar_left, one.plot_left + one.plot_width);
+  EXPECT_LT(one.bar_left + one.bar_width, one.width);
+  EXPECT_LT(two.plot_top[1] + 200, two.height);
+  EXPECT_EQ(one.event_rows, 1);
+  EXPECT_DOUBLE_EQ(one.seconds, 1.0);
+
+  // Each panel grows the figure by its plot height; the plot width is the figure's width plus a
+  // constant; without events the label strip goes.
+  const SpectrogramFigureLayout taller = spectrogram_figure_layout({a, b}, events, 700, 250);
+  EXPECT_EQ(taller.height - two.height, 2 * 50);
+  EXPECT_EQ(taller.width - two.width, 100);
+  const SpectrogramFigureLayout bare = spectrogram_figure_layout({a}, {}, 600, 200);
+  EXPECT_EQ(bare.event_rows, 0);
+  EXPECT_LT(bare.height, one.height);
+  std::printf("1 panel %dx%d, 2 panels %dx%d, plot at x %d\n", one.width, one.height, two.width, two.height,
+              one.plot_left);
+}
+
+TEST(SpectrogramFigure, AxesTicksLabelsAndColourBarEnds) {
+  TempDir dir;
+  const Spectrogram a = compute_spectrogram(decaying_tone(1.0, 1000, 3), kRate);
+  const SpectrogramFigureLayout l = spectrogram_figure_layout({a, a}, {}, 500, 200);
+  write_spectrogram_figure({a, a}, {"listener 1", "listener 2"}, {}, dir / "f.png", 8000, 80, 500, 200);
+  const Png img = read_png(dir / "f.png");
+  ASSERT_EQ(img.width, l.width);
+  ASSERT_EQ(img.height, l.height);
+  const int left = l.plot_left, right = l.plot_left + l.plot_width, H = l.plot_height;
+  for (int p = 0; p < 2; ++p) {
+    SCOPED_TRACE("panel " + std::to_string(p + 1));
+    const int top = l.plot_top[size_t(p)], bottom = top + H;
+    // The frame: the rows above and below the plot and the columns left and right of it.
+    for (int x = left - 1; x <= right; ++x) {
+      ASSERT_TRUE(is_axis(img.at(bottom, x))) << "bottom axis, x " << x;
+      ASSERT_TRUE(is_axis(img.at(top - 1, x))) << "top edge, x " << x;
+    }
+    for (int y = top - 1; y <= bottom; ++y) {
+      ASSERT_TRUE(is_axis(img.at(y, left - 1))) << "left axis, y " << y;
+      ASSERT_TRUE(is_axis(img.at(y, right))) << "right edge, y " << y;
+    }
+    // Inside the frame: data, never the axis grey.
+    EXPECT_FALSE(is_axis(img.at(top, left)));
+    EXPECT_FALSE(is_axis(img.at(bottom - 1, right - 1)));
+    // Ticks: 0 Hz at the bottom row, left of the frame; 0 s at the first column, below it.
+    EXPECT_TRUE(is_axis(img.at(bottom - 1, left - 3)));
+    EXPECT_TRUE(is_axis(img.at(bottom + 3, left)));
+    // Tick labels: text in the left margin beside the plot and in the strip under it.
+    int left_ink = 0, under_ink = 0;
+    for (int y = top; y < bottom; ++y)
+      for (int x = 30; x < left - 8; ++x) left_ink += is_ink(img.at(y, x));  // right of the axis title
+    for (int y = bottom + 8; y < bottom + 30; ++y)
+      for (int x = left - 10; x < right + 10; ++x) under_ink += is_ink(img.at(y, x));
+    EXPECT_GT(left_ink, 50);
+    EXPECT_GT(under_ink, 50);
+    // The title strip above the plot holds the title's text.
+    int title_ink = 0;
+    for (int y = top - 26; y < top - 1; ++y)
+      for (int x = left; x < left + 130; ++x) title_ink += is_ink(img.at(y, x));
+    EXPECT_GT(title_ink, 50);
+  }
+  // The colour bar: magma's top (loudest) in its first row, its bottom (quietest) in its last,
+  // framed, with labels right of it.
+  const int top = l.plot_top[0];
+  for (int x = l.bar_left; x < l.bar_left + l.bar_width; ++x) {
+    EXPECT_TRUE(is(img.at(top, x), 252, 253, 191)) << "bar top, x " << x;
+    EXPECT_TRUE(is(img.at(top + H - 1, x), 0, 0, 4)) << "bar bottom, x " << x;
+  }
+  EXPECT_TRUE(is_axis(img.at(top - 1, l.bar_left)));
+  EXPECT_TRUE(is_axis(img.at(top + H, l.bar_left)));
+  int bar_ink = 0;
+  for (int y = top - 8; y < top + H + 8; ++y)
+    for (int x = l.bar_left + l.bar_width + 1; x < l.width; ++x) bar_ink += is_ink(img.at(y, x));
+  EXPECT_GT(bar_ink, 100);
+  // Nothing but the bar there on the second panel's side.
+  EXPECT_TRUE(is(img.at(l.plot_top[1] + H / 2, l.bar_left + 5), 255, 255, 255));
+}
+
+TEST(SpectrogramFigure, PanelsInOrderOnOneColourScaleWithTonesAtTheirFrequency) {
+  TempDir dir;
+  // Listener 2 hears 3 kHz 20 dB below listener 1's 1 kHz.
+  const Spectrogram a = compute_spectrogram(decaying_tone(1.0, 1000, 0, 1.0), kRate);
+  const Spectrogram b = compute_spectrogram(decaying_tone(1.0, 3000, 0, 0.1), kRate);
+  const SpectrogramFigureLayout l = spectrogram_figure_layout({a, b}, {}, 400, 320);
+  write_spectrogram_figure({a, b}, {"listener 1", "listener 2"}, {}, dir / "f.png", 8000, 80, 400, 320);
+  const Png img = read_png(dir / "f.png");
+  ASSERT_EQ(img.height, l.height);
+  const int col = l.plot_left + 200;
+  int bright_row[2], bright_sum[2];
+  for (int p = 0; p < 2; ++p) {
+    bright_row[p] = -1, bright_sum[p] = -1;
+    for (int r = 0; r < 320; ++r) {
+      const unsigned char* q = img.at(l.plot_top[size_t(p)] + r, col);
+      if (q[0] + q[1] + q[2] > bright_sum[p]) bright_sum[p] = q[0] + q[1] + q[2], bright_row[p] = r;
+    }
+  }
+  // 1 kHz is band floor(1000 / 8000 × 320) = 40 from the bottom, 3 kHz band 120.
+  EXPECT_NEAR(bright_row[0], 319 - 40, 1);
+  EXPECT_NEAR(bright_row[1], 319 - 120, 1);
+  // One scale: the loudest pixel anywhere is listener 1's, at magma's top; listener 2's
+  // brightest is 20 dB lower, a quarter of the way down an 80 dB range.
+  EXPECT_TRUE(is(img.at(l.plot_top[0] + bright_row[0], col), 252, 253, 191));
+  EXPECT_FALSE(is(img.at(l.plot_top[1] + bright_row[1], col), 252, 253, 191));
+  EXPECT_LT(bright_sum[1], bright_sum[0] - 60);
+  std::printf("brightest rows %d, %d (279, 199 expected); colour sums %d, %d\n", bright_row[0], bright_row[1],
+              bright_sum[0], bright_sum[1]);
+}
+
+TEST(SpectrogramFigure, EventIsAMarkerColumnAtItsTimeInEveryPanel) {
+  TempDir dir;
+  const Spectrogram a = compute_spectrogram(decaying_tone(1.0, 1000, 3), kRate);
+  // The second event lies past the sound's end (1 s) and is not drawn.
+  const Events events = {{0.25, "impact 1 (can)"}, {5.0, "late"}};
+  const SpectrogramFigureLayout l = spectrogram_figure_layout({a, a}, events, 800, 200);
+  write_spectrogram_figure({a, a}, {"listener 1", "listener 2"}, events, dir / "f.png", 8000, 80, 800, 200);
+  const Png img = read_png(dir / "f.png");
+  ASSERT_EQ(img.width, l.width);
+  const int x = l.plot_left + 200;  // 0.25 of the way along the 800 columns of 1 s
+  EXPECT_EQ(l.time_column(0.25), x);
+  EXPECT_EQ(l.time_column(5.0), -1);
+  for (int p = 0; p < 2; ++p) {
+    SCOPED_TRACE("panel " + std::to_string(p + 1));
+    const int top = l.plot_top[size_t(p)];
+    for (int r = 0; r < 10; ++r) EXPECT_TRUE(is_event(img.at(top + r, x))) << "tick row " << r;
+    int dashes = 0;
+    for (int r = 10; r < l.plot_height; ++r) dashes += is_event(img.at(top + r, x));
+    EXPECT_GT(dashes, l.plot_height / 3);
+    EXPECT_LT(dashes, l.plot_height - 10);  // dashed, so the data shows between the dashes
+    int marked_columns = 0;
+    for (int c = l.plot_left; c < l.plot_left + l.plot_width; ++c) marked_columns += is_event(img.at(top + 2, c));
+    EXPECT_EQ(marked_columns, 1);
+  }
+  // The label strip above the first plot: the tick runs down to the frame, the label right of it.
+  EXPECT_TRUE(is_event(img.at(l.plot_top[0] - 2, x)));
+  int label_ink = 0;
+  for (int y = l.plot_top[0] - 30; y < l.plot_top[0] - 1; ++y)
+    for (int c = x + 1; c < x + 200; ++c) label_ink += is(img.at(y, c), 0x00, 0x69, 0x87);
+  EXPECT_GT(label_ink, 50);
+}
+
+TEST(SpectrogramFigure, BadInputsThrowAndLeaveNothing) {
+  TempDir dir;
+  const Spectrogram a = compute_spectrogram(decaying_tone(0.2, 1000, 0), kRate);
+  const Spectrogram other_rate = compute_spectrogram(decaying_tone(0.2, 1000, 0), 22050);
+  EXPECT_THROW(write_spectrogram_figure({a, a}, {"only one"}, {}, dir / "f.png", 8000), InputError);
+  EXPECT_THROW(write_spectrogram_figure({}, {}, {}, dir / "f.png", 8000), InputError);
+  EXPECT_THROW(write_spectrogram_figure({a, other_rate}, {"1", "2"}, {}, dir / "f.png", 8000), InputError);
+  EXPECT_THROW(write_spectrogram_figure({a}, {"1"}, {}, dir / "f.png", 0), InputError);
+  EXPECT_THROW(write_spectrogram_figure({a}, {"1"}, {}, dir / "f.png", 8000, 80, 10, 300), InputError);
+  EXPECT_THROW(write_spectrogram_figure({a}, {"1"}, {}, dir / "no/such/f.png", 8000), InputError);
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+  // Text outside the font, and a title in UTF-8, still draw.
+  write_spectrogram_figure({a}, {"listener 1 \xc2\xb5 ~{}"}, {{0.1, "\xe2\x86\x92 x"}}, dir / "f.png", 8000);
+  EXPECT_GT(read_png(dir / "f.png").width, 1000);
+}
+
 // ---- report page ---------------------------------------------------------------------------
 
 TEST(ReportPage, Base64AndEscaping) {
@@ -206,9 +407,88 @@ TEST(ReportPage, EmbedsEverythingAndEscapesText) {
   EXPECT_NE(html.find("src=\"data:image/png;base64," + base64_encode(slurp(e.png_path)) + "\""), std::string::npos);
   EXPECT_NE(html.find("<title>Plate &amp; &lt;shell&gt;</title>"), std::string::npos);
   EXPECT_NE(html.find("<p>tone &lt;a&gt; &amp; co</p>"), std::string::npos);
-  EXPECT_NE(html.find("<pre># Report\n&lt;script&gt;alert(1)&lt;/script&gt;\n</pre>"), std::string::npos);
+  EXPECT_NE(html.find("<div class=\"report\">\n<h2>Report</h2>\n<p>&lt;script&gt;alert(1)&lt;/script&gt;</p>\n</div>"),
+            std::string::npos);
   EXPECT_EQ(html.find("<script>alert"), std::string::npos);
   EXPECT_EQ(html.find("file:"), std::string::npos);  // nothing refers outside the page
+}
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+TEST(ReportPage, MarkdownTablesBecomeHtmlTables) {
+  const std::string md =
+      "# shellsound synth scene.json\n\n## scene (out.wav)\n\n### Plan\n\n"
+      "| object | stage | estimate (s) |\n|---|---|---|\n| can | modes | 12 |\n| bowl | drop | 3 |\n| ball | hit |\n\n"
+      "### Time per stage\n\n| stage | seconds |\n|:---|---:|\n| modes | 1.25 |\n\n"
+      "### Warnings\n\n- first `warning`\n- second\n";
+  const std::string html = markdown_to_html(md);
+  EXPECT_EQ(count(html, "<table>"), 2u);
+  EXPECT_EQ(count(html, "</table>"), 2u);
+  EXPECT_EQ(count(html, "<thead>"), 2u);
+  EXPECT_EQ(count(html, "<tbody>"), 2u);
+  EXPECT_EQ(count(html, "<tr>"), 4u + 2u);  // header and 3 body rows, header and 1 body row
+  EXPECT_EQ(count(html, "</th>"), 3u + 2u);
+  EXPECT_EQ(count(html, "</td>"), 9u + 2u);  // the short row is padded to 3 cells
+  EXPECT_EQ(html.find("---"), std::string::npos);
+  EXPECT_EQ(html.find('|'), std::string::npos);
+  // The column of numbers is right-aligned, its header too; the others are not.
+  EXPECT_NE(html.find("<tr><th>object</th><th>stage</th><th class=\"num\">estimate (s)</th></tr>"), std::string::npos);
+  EXPECT_NE(html.find("<tr><td>can</td><td>modes</td><td class=\"num\">12</td></tr>"), std::string::npos);
+  EXPECT_NE(html.find("<tr><td>ball</td><td>hit</td><td class=\"num\"></td></tr>"), std::string::npos);
+  // The delimiter row's colons align the columns.
+  EXPECT_NE(html.find("<td style=\"text-align:left\">modes</td><td style=\"text-align:right\">1.25</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<h2>shellsound synth scene.json</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<h3>scene (out.wav)</h3>"), std::string::npos);
+  EXPECT_NE(html.find("<h4>Plan</h4>"), std::string::npos);
+  EXPECT_NE(html.find("<ul>\n<li>first <code>warning</code></li>\n<li>second</li>\n</ul>"), std::string::npos);
+  EXPECT_EQ(html.find("#"), std::string::npos);
+}
+
+TEST(ReportPage, MarkdownTextIsEscapedInCellsHeadingsAndCode) {
+  const std::string html = markdown_to_html(
+      "## a <b> & c\n\n| k | v |\n|---|---|\n| <script>x</script> | a \\| b & `<i>|</i>` |\n\n"
+      "Text with `<code>` and **bold <u>**.\n");
+  EXPECT_NE(html.find("<h3>a &lt;b&gt; &amp; c</h3>"), std::string::npos);
+  EXPECT_NE(html.find("<td>&lt;script&gt;x&lt;/script&gt;</td>"), std::string::npos);
+  // \| is a literal pipe, and a pipe inside `code` does not split the cell.
+  EXPECT_NE(html.find("<td>a | b &amp; <code>&lt;i&gt;|&lt;/i&gt;</code></td>"), std::string::npos);
+  EXPECT_EQ(count(html, "</td>"), 2u);
+  EXPECT_NE(html.find("<p>Text with <code>&lt;code&gt;</code> and <strong>bold &lt;u&gt;</strong>.</p>"),
+            std::string::npos);
+  for (const char* raw : {"<b>", "<script>", "<i>", "<u>"}) EXPECT_EQ(html.find(raw), std::string::npos) << raw;
+}
+
+TEST(ReportPage, IndentedSummariesStayPreformattedAndParagraphsJoin) {
+  const std::string html = markdown_to_html(
+      "### Objects\n\n  can        shell, linear\n             transfer: monopole\n  cache: 1 hit(s)\n\n"
+      "One line\nand the next.\n\n```\n| not | a table |\n|---|---|\n```\n");
+  EXPECT_NE(html.find("<pre>  can        shell, linear\n             transfer: monopole\n  cache: 1 hit(s)\n</pre>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<p>One line and the next.</p>"), std::string::npos);
+  EXPECT_NE(html.find("<pre><code>| not | a table |\n|---|---|\n</code></pre>"), std::string::npos);
+  EXPECT_EQ(html.find("<table>"), std::string::npos);
+}
+
+TEST(ReportPage, PageRendersTheReportsTables) {
+  TempDir dir;
+  const ReportEntry e = render(dir, "a", 0.2, 660);
+  write_report_page(dir / "page.html", "t", {e}, "### Cache\n\n| object | hit |\n|---|---|\n| <plate> | miss |\n");
+  const std::string html = slurp(dir / "page.html");
+  EXPECT_NE(html.find("<div class=\"report\">\n<h4>Cache</h4>\n<table>"), std::string::npos);
+  EXPECT_NE(html.find("<td>&lt;plate&gt;</td><td>miss</td>"), std::string::npos);
+  EXPECT_EQ(html.find("|---|"), std::string::npos);
+  EXPECT_EQ(html.find("---"), std::string::npos);
+  EXPECT_EQ(count(html, "<tr>"), 2u);  // the header and one body row, not the delimiter row
+  EXPECT_EQ(html.find("<pre>"), std::string::npos);
+  // The status element is as documented.
+  EXPECT_NE(html.find("<div id=\"audio-status\" data-total=\"1\" data-loaded=\"0\" data-failed=\"0\" "
+                      "data-done=\"false\" data-durations=\"\">"),
+            std::string::npos);
 }
 
 TEST(ReportPage, MissingInputThrowsNamingItAndWritesNothing) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include "acoustics/analytic_radiators.h"
+#include "acoustics/spherical_functions.h"
 #include "acoustics/ffat_map.h"
 #include "acoustics/source_hash.h"
 #include "acoustics/transfer.h"
@@ -20,6 +22,7 @@
 #include "meshes/generators.h"
 #include "modal/material.h"
 #include "modal/modal_model.h"
+#include "modal/object_modes.h"
 #include "synthesis/audio_file.h"
 #include "synthesis/listener_transfer.h"
 #include "synthesis/modal_synthesis.h"
@@ -235,6 +238,40 @@ TEST(LinearSynthesis, SignFlipAndDegenerateRotationLeaveTheSoundUnchanged) {
   EXPECT_GT(max_abs_diff(mag, mag_flipped), 1e-3 * max_abs(mag));
 }
 
+namespace {
+
+// A v1 scene of a sphere's modal model `m` with its standard-preset maps (both written into dir):
+// one impulse of `radial` N·s along the outward normal (negative: inward) at `vertex` at `time`,
+// one listener.
+Scene sphere_scene_with_maps(const fs::path& dir, const ModalModel& m, double duration, double time, int vertex,
+                             double radial, const Eigen::Vector3d& listener) {
+  const std::string modes = (dir / "s.modes.h5").string(), ffat = (dir / "s.ffat.h5").string();
+  write_modal_model(m, modes);
+  acoustics::TransferOptions to;
+  to.preset = acoustics::transfer_preset("standard");
+  acoustics::run_transfer(modes, ffat, to);
+  Scene scene;
+  scene.path = (dir / "scene.json").string();
+  scene.sample_rate = 44100;
+  scene.duration = duration;
+  SceneObject obj;
+  obj.name = "sphere";
+  obj.modes = modes;
+  obj.ffat = ffat;
+  obj.transfer = "ffat";
+  scene.objects = {obj};
+  SceneImpact imp;
+  imp.object = "sphere";
+  imp.time = time;
+  imp.vertex = vertex;
+  imp.impulse = radial * m.mesh.vertices.row(vertex).normalized().transpose();
+  scene.impacts = {imp};
+  scene.listeners = {listener};
+  return scene;
+}
+
+}  // namespace
+
 // Calibrated end to end: a pulsating-sphere "mode" (uniform radial displacement U0 on a
 // 19220-triangle geodesic sphere) through `transfer` (standard preset) and synthesis gives the
 // exact pressure Re{p_exact(x) q̂(t)} at the listener to 1e-3.
@@ -255,30 +292,9 @@ TEST(LinearSynthesis, PulsatingSphereGivesTheExactPressureAtTheListener) {
   RowMatrixX3d phi(m.mesh.num_vertices(), 3);
   for (int v = 0; v < m.mesh.num_vertices(); ++v) phi.row(v) = U0 * m.mesh.vertices.row(v).normalized();
   m.shapes = {phi};
-  const std::string modes = (dir / "s.modes.h5").string(), ffat = (dir / "s.ffat.h5").string();
-  write_modal_model(m, modes);
-  acoustics::TransferOptions to;
-  to.preset = acoustics::transfer_preset("standard");
-  acoustics::run_transfer(modes, ffat, to);
-  const acoustics::FfatMaps maps = acoustics::read_ffat_file(ffat);
-
-  Scene scene;
-  scene.path = (dir / "scene.json").string();
-  scene.sample_rate = 44100;
-  scene.duration = 0.05;
-  SceneObject obj;
-  obj.name = "sphere";
-  obj.modes = modes;
-  obj.ffat = ffat;
-  obj.transfer = "ffat";
-  scene.objects = {obj};
-  SceneImpact imp;
-  imp.object = "sphere";
-  imp.time = 0.003;
-  imp.vertex = 17;
-  imp.impulse = -0.01 * m.mesh.vertices.row(17).normalized().transpose();
-  scene.impacts = {imp};
-  scene.listeners = {Eigen::Vector3d(0.4, 0.25, -0.3)};
+  const Scene scene = sphere_scene_with_maps(dir, m, 0.05, 0.003, 17, -0.01, Eigen::Vector3d(0.4, 0.25, -0.3));
+  const acoustics::FfatMaps maps = acoustics::read_ffat_file(scene.objects[0].ffat);
+  const SceneImpact& imp = scene.impacts[0];
   const std::vector<double> y = render_scene(scene);
 
   acoustics::SphereRadiator sphere;
@@ -296,6 +312,72 @@ TEST(LinearSynthesis, PulsatingSphereGivesTheExactPressureAtTheListener) {
   std::printf("pulsating sphere ka %.1f: max |p_synth - p_exact| / max |p_exact| = %.3g\n", ka,
               max_abs_diff(y, exact) / max_abs(exact));
   EXPECT_LE(max_abs_diff(y, exact), 1e-3 * max_abs(exact));
+  fs::remove_all(dir);
+}
+
+// The level is physical with the object's own modes: a thin sphere's first modes (the degree-2
+// quintuplet; of a soft plastic, so that they ring at ka near 1, not near 11 as steel's do, where
+// the maps cost minutes) and their maps, one ideal impulse. The reference
+// expands each mode's normal displacement in real spherical harmonics (degree <= 8, vertex-area
+// quadrature) and radiates each term exactly, with the exact radiation damping in exact damped
+// oscillators; the rendered sound must match within 3 % (relative L2 of the waveform).
+TEST(LinearSynthesis, SphereShellModesThroughTheirMapsGiveTheExactSphereRadiation) {
+  const fs::path dir = fs::temp_directory_path() / ("shellsound_sphere_modes_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const double a = 0.1;
+  const TriMesh mesh = make_geodesic_sphere(a, 16);  // 5,120 triangles: the transfer's sphere path
+  Material steel = load_material("steel");  // its damping; a soft plastic's stiffness and density
+  steel.youngs_modulus = 5e8, steel.poisson_ratio = 0.35, steel.density = 1000, steel.thickness = 2e-3;
+  ObjectModesOptions opt;
+  opt.solve.num_modes = 5;
+  const ModalModel m = compute_object_modes(mesh, true, steel, opt);
+  const Scene scene = sphere_scene_with_maps(dir, m, 0.03, 0.002, 17, -1e-3, Eigen::Vector3d(0.45, 0.3, -0.35));
+  const SceneImpact& imp = scene.impacts[0];
+  const std::vector<double> y = render_scene(scene);
+
+  // Vertex areas on the sphere (a third of each triangle's) for the harmonic projection.
+  Eigen::VectorXd area = Eigen::VectorXd::Zero(mesh.num_vertices());
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const Eigen::Vector3d p0 = mesh.vertices.row(mesh.triangles(t, 0)), p1 = mesh.vertices.row(mesh.triangles(t, 1)),
+                          p2 = mesh.vertices.row(mesh.triangles(t, 2));
+    for (int k = 0; k < 3; ++k) area[mesh.triangles(t, k)] += (p1 - p0).cross(p2 - p0).norm() / 6;
+  }
+  area *= 4 * M_PI * a * a / area.sum();
+  const acoustics::Medium air;
+  const int n_max = 8;
+  std::vector<double> exact(y.size(), 0.0);
+  for (int i = 0; i < m.num_modes(); ++i) {
+    const double w = std::sqrt(m.eigenvalues[i]);
+    cplx p = 0;
+    double power = 0;
+    for (int n = 0; n <= n_max; ++n)
+      for (int mm = -n; mm <= n; ++mm) {
+        double c = 0;
+        for (int v = 0; v < mesh.num_vertices(); ++v) {
+          const Eigen::Vector3d x = mesh.vertices.row(v).transpose(), u = x.normalized();
+          const double un = m.shapes[size_t(i)].row(v).dot(u.transpose());
+          c += area[v] / (a * a) * un *
+               acoustics::real_spherical_harmonic(n, mm, std::acos(std::clamp(u.z(), -1.0, 1.0)), std::atan2(u.y(), u.x()));
+        }
+        acoustics::SphereRadiator s;
+        s.n = n, s.m = mm, s.radius = a, s.displacement = c;
+        p += acoustics::exact_pressure(s, air, w, scene.listeners[0]);
+        power += acoustics::exact_radiated_power(s, air, w);
+      }
+    const double d = steel.mass_damping + steel.stiffness_damping * w * w + 2 * power / (w * w);
+    const double wd = std::sqrt(w * w - d * d / 4);
+    const double J = m.shapes[size_t(i)].row(17).dot(imp.impulse.transpose());
+    std::printf("mode %d: %.1f Hz, ka %.2f, d_rad exact %.4g 1/s\n", i, w / (2 * M_PI), w / 343.0 * a, 2 * power / (w * w));
+    for (size_t k = 0; k < y.size(); ++k) {
+      const double t = double(k) / scene.sample_rate - imp.time;
+      if (t >= 0) exact[k] += (p * cplx(0, J / wd) * std::exp(cplx(-d / 2, -wd) * t)).real();
+    }
+  }
+  double err = 0, norm = 0;
+  for (size_t k = 0; k < y.size(); ++k) err += (y[k] - exact[k]) * (y[k] - exact[k]), norm += exact[k] * exact[k];
+  std::printf("sphere shell modes: relative L2 of the waveform %.3g (peak %.3g Pa)\n", std::sqrt(err / norm), max_abs(exact));
+  EXPECT_GT(norm, 0);
+  EXPECT_LT(std::sqrt(err / norm), 0.03);
   fs::remove_all(dir);
 }
 
