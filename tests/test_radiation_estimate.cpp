@@ -53,6 +53,18 @@ acoustics::FfatModeMap constant_map(double frequency_hz, cd psi, double radius) 
   return map;
 }
 
+// A scene of one object (its artifacts made by hand), 8 kHz, one listener at (0.3, -0.4, 0.2) m.
+Scene one_object_scene(const std::string& name, double duration) {
+  Scene scene;
+  scene.sample_rate = 8000;
+  scene.duration = duration;
+  scene.listeners.push_back(Eigen::Vector3d(0.3, -0.4, 0.2));
+  SceneObject spec;
+  spec.name = name;
+  scene.objects.push_back(spec);
+  return scene;
+}
+
 // The Kirchhoff far field of a pulsating sphere (u_n = 1) in closed form: with x = ka,
 // ψ = -ρω²a²/2 · I(x), I(x) = ∫_{-1}^{1} (1 + μ) e^{-ixμ} dμ = 2 sin x / x + 2i (x cos x - sin x) / x²,
 // so its power over the exact 2πa²ρc ω² x²/(1 + x²) is |I|² (1 + x²) / 4: 1 at low and high ka.
@@ -154,13 +166,7 @@ TEST(RadiationEstimate, SynthesisHearsMappedModesThroughTheirMapsAndTheOthersThr
   maps->modes.push_back(map);
   maps->radiation_damping.push_back(7.0);
 
-  Scene scene;
-  scene.sample_rate = 8000;
-  scene.duration = 0.05;
-  scene.listeners.push_back(Eigen::Vector3d(0.3, -0.4, 0.2));
-  SceneObject spec;
-  spec.name = "sphere";
-  scene.objects.push_back(spec);
+  const Scene scene = one_object_scene("sphere", 0.05);
   ObjectArtifacts o;
   o.spec = &scene.objects[0];
   o.model = std::make_shared<ModalModel>(m);
@@ -221,13 +227,7 @@ TEST(RadiationEstimate, NonlinearObjectWithSomeModesMappedCouplesTheModelsFirstM
   CubatureRule rule = train_cubature(m, cubature_basis(m, r, 2), co);
   rule.derivative_source_modes = 2;
 
-  Scene scene;
-  scene.sample_rate = 8000;
-  scene.duration = 0.04;
-  scene.listeners.push_back(Eigen::Vector3d(0.3, -0.4, 0.2));
-  SceneObject spec;
-  spec.name = "can";
-  scene.objects.push_back(spec);
+  const Scene scene = one_object_scene("can", 0.04);
   const Eigen::Vector3d center = bounding_sphere(m.mesh).center;
   auto estimate = std::make_shared<acoustics::RadiationEstimate>(m, center);
   const Eigen::VectorXd d_rad = estimate->radiation_dampings();
